@@ -1,0 +1,1 @@
+"""The ASP encodings (package data): the semantics of crossing states and operations."""

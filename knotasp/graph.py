@@ -1,0 +1,164 @@
+"""The crossing-state graph: states reachable by the allowed operations.
+
+States are explored breadth-first with their original labels, one clingo
+call per state (:func:`knotasp.solver.successors`). The graph shown to users
+merges the states that the chosen identity calls the same and counts
+transitions as ``(from, to)`` pairs or ``(from, type, to)`` triples; states are
+numbered as in crossing-states.md §4.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+from knotasp.identity import Key, identity_key
+from knotasp.notation import State
+from knotasp.operations import Step
+from knotasp.solver import Edge, Setting, successors
+
+
+class GraphTooLarge(RuntimeError):
+    """Exploration stopped at the state limit."""
+
+
+@dataclass
+class Explored:
+    """Every state reachable from ``start`` (original labels) and its successors."""
+
+    start: State
+    successors: dict[State, list[tuple[Step, State]]] = field(default_factory=dict)
+
+    def edges(self, keep: set[State] | None = None) -> list[Edge]:
+        return [
+            (step, a, b)
+            for a, out in self.successors.items()
+            for step, b in out
+            if keep is None or (a in keep and b in keep)
+        ]
+
+    def coreachable(self, goals: Iterable[State]) -> set[State]:
+        """States from which some goal can be reached."""
+        back: dict[State, set[State]] = {}
+        for _, a, b in self.edges():
+            back.setdefault(b, set()).add(a)
+        seen = set(goals)
+        queue = deque(seen)
+        while queue:
+            for pred in back.get(queue.popleft(), ()):
+                if pred not in seen:
+                    seen.add(pred)
+                    queue.append(pred)
+        return seen
+
+
+def explore(
+    start: State,
+    setting: Setting,
+    max_states: int = 100_000,
+    progress: Callable[[int, int], None] | None = None,
+) -> Explored:
+    """Breadth-first search of every state reachable from ``start``."""
+    explored = Explored(start)
+    seen, queue = {start}, deque([start])
+    while queue:
+        state = queue.popleft()
+        explored.successors[state] = successors(state, setting)
+        for _, successor in explored.successors[state]:
+            if successor not in seen:
+                if len(seen) >= max_states:
+                    raise GraphTooLarge(
+                        f"more than {max_states} states reachable; raise --max-states or restrict --ops"
+                    )
+                seen.add(successor)
+                queue.append(successor)
+        if progress:
+            progress(len(explored.successors), len(seen))
+    return explored
+
+
+@dataclass(frozen=True)
+class Transition:
+    source: int  # index into Graph.states
+    target: int
+    step: Step  # read in the direction of the user's problem
+
+
+@dataclass
+class Graph:
+    """States in number order; numbers start at 1 (unknotting) or 0 (knotting)."""
+
+    identity: str
+    count: str
+    first_number: int
+    states: list[State] = field(default_factory=list)
+    transitions: list[Transition] = field(default_factory=list)
+    index: dict[Key, int] = field(default_factory=dict)
+
+    def name(self, i: int) -> str:
+        return f"S{i + self.first_number}"
+
+    def find(self, state: State) -> int | None:
+        return self.index.get(identity_key(state, self.identity))
+
+    def name_of(self, state: State) -> str:
+        i = self.find(state)
+        return self.name(i) if i is not None else "?"
+
+
+def build_graph(explored: Explored, goals: set[State], identity: str, count: str, knotting: bool) -> Graph:
+    """Merge states under ``identity``, keep those on a path to a goal, number them.
+
+    Unknotting: breadth-first from the start (S1) along the transitions in
+    successor order. Knotting: the exploration ran from the knot; number from
+    the straight rope (S0) along the reversed transitions, read as crossing
+    operations and ordered by the crossings they create.
+    """
+    keep = explored.coreachable(goals)
+
+    def key(state: State) -> Key:
+        return identity_key(state, identity)
+
+    # Class edges: the first member's own transitions first, so that numbering
+    # follows the state that was reached first, then those of other members.
+    members: dict[Key, list[State]] = {}
+    for state in explored.successors:
+        if state in keep:
+            members.setdefault(key(state), []).append(state)
+    out: dict[Key, list[tuple[Step, Key]]] = {k: [] for k in members}
+    for k, states in members.items():
+        for state in states:
+            for step, succ in explored.successors[state]:
+                if succ in keep and key(succ) != k:
+                    if knotting:
+                        out[key(succ)].append((step.inverted(), k))
+                    else:
+                        out[k].append((step, key(succ)))
+    if knotting:
+        root = key(next(g for g in goals if g in keep))
+
+        def order(edge: tuple[Step, Key]) -> tuple:
+            return (edge[0].crossings, edge[0].sort_key)
+    else:
+        root = key(explored.start)
+
+        def order(edge: tuple[Step, Key]) -> tuple:
+            return edge[0].sort_key
+
+    graph = Graph(identity, count, first_number=0 if knotting else 1)
+    graph.index[root] = 0
+    graph.states.append(members[root][0])
+    queue, counted = deque([root]), set()
+    while queue:
+        k = queue.popleft()
+        for step, succ in sorted(out[k], key=order):
+            if succ not in graph.index:
+                graph.index[succ] = len(graph.states)
+                graph.states.append(members[succ][0])
+                queue.append(succ)
+            ident = (k, succ) if count == "pairs" else (k, step.type, succ)
+            if ident not in counted:
+                counted.add(ident)
+                graph.transitions.append(Transition(graph.index[k], graph.index[succ], step))
+    return graph

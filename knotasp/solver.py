@@ -1,0 +1,121 @@
+"""The clingo driver: states as facts, successors, and incremental plan search.
+
+Two programs, both in ``encodings/``. The transition program (state, faces,
+one file per operation, constraints) gives every successor of one state: the
+whole semantics of the operations. The planning frame (``plan.lp``) searches
+the transitions found that way, incrementally over horizons 1..N
+(Potassco's incmode pattern written out in Python), for all plans.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+
+import clingo
+
+from knotasp.notation import Passage, State
+from knotasp.operations import OPERATIONS, Step
+
+TRANSITION = ("state.lp", "faces.lp", "transition.lp")
+
+
+@cache
+def encoding_text(name: str) -> str:
+    return resources.files("knotasp.encodings").joinpath(name).read_text()
+
+
+@dataclass(frozen=True)
+class Setting:
+    """Which operations may be used and under which constraints."""
+
+    ops: tuple[str, ...]
+    fixed: tuple[str, ...] = ()  # "left", "right"
+    one_hand: bool = False
+
+    def program(self) -> str:
+        files = list(TRANSITION) + [OPERATIONS[name].encoding for name in self.ops]
+        if self.fixed:
+            files.append("fixed_ends.lp")
+        if self.one_hand:
+            files.append("one_hand.lp")
+        facts = "".join(f"fixed({end}).\n" for end in self.fixed)
+        return "\n".join(encoding_text(f) for f in files) + "\n#program base.\n" + facts
+
+
+def state_facts(state: State) -> str:
+    """The path el -> passages -> er and the crossing signs."""
+    nodes = ["el", *(f"p({p.label},{p.part})" for p in state.passages), "er"]
+    links = "".join(f"init_next({a},{b}).\n" for a, b in zip(nodes, nodes[1:]))
+    signs = "".join(f"sign({c},{state.sign(c)}).\n" for c in state.crossings)
+    return links + signs
+
+
+def _read_state(model: clingo.Model, signs: dict[int, int]) -> tuple[Step, State]:
+    links: dict[str, str] = {}
+    step = None
+    for atom in model.symbols(shown=True):
+        if atom.name == "occ":
+            step = Step.from_symbol(atom.arguments[0])
+        else:
+            links[str(atom.arguments[0])] = str(atom.arguments[1])
+    passages, node = [], "el"
+    while (node := links[node]) != "er":
+        label, part = node[2:-1].split(",")
+        passages.append(Passage(int(label), part, signs[int(label)]))
+    assert step is not None
+    return step, State(tuple(passages))
+
+
+def successors(state: State, setting: Setting) -> list[tuple[Step, State]]:
+    """Every operation instance applicable to ``state`` with the state it yields."""
+    ctl = clingo.Control(["0", "--warn=none"])
+    ctl.add("base", [], setting.program() + state_facts(state))
+    ctl.ground([("base", []), ("step", [clingo.Number(1)])])
+    signs = {c: state.sign(c) for c in state.crossings}
+    with ctl.solve(yield_=True) as handle:
+        found = [_read_state(model, signs) for model in handle]
+    return sorted(found, key=lambda pair: pair[0].sort_key)
+
+
+Edge = tuple[Step, State, State]
+
+
+@dataclass(frozen=True)
+class Plan:
+    steps: tuple[Step, ...]
+    states: tuple[State, ...]  # states[0] is the start, states[-1] the goal
+
+
+def plans(
+    edges: Sequence[Edge],
+    start: State,
+    goals: set[State],
+    horizon: int,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[Plan]:
+    """All plans of at most ``horizon`` transitions from ``start`` to a goal, shortest first."""
+    ids = {start: 0}
+    for _, a, b in edges:
+        ids.setdefault(a, len(ids))
+        ids.setdefault(b, len(ids))
+    facts = [f"start({ids[start]}).\n"] + [f"goal({ids[g]}).\n" for g in goals if g in ids]
+    facts += [f"edge({e},{ids[a]},{ids[b]}).\n" for e, (_, a, b) in enumerate(edges)]
+    ctl = clingo.Control(["0", "--warn=none"])
+    ctl.add("base", [], encoding_text("plan.lp") + "\n#program base.\n" + "".join(facts))
+    ctl.ground([("base", []), ("check", [clingo.Number(0)])])
+    found: list[Plan] = [Plan((), (start,))] if start in goals else []
+    for t in range(1, horizon + 1):
+        ctl.ground([("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])])
+        ctl.assign_external(clingo.Function("query", [clingo.Number(t - 1)]), False)
+        ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
+        with ctl.solve(yield_=True) as handle:
+            for model in handle:
+                chosen = sorted((a.arguments[1].number, a.arguments[0].number) for a in model.symbols(shown=True))
+                path = [edges[e] for _, e in chosen]
+                found.append(Plan(tuple(s for s, _, _ in path), (start, *(b for _, _, b in path))))
+        if progress:
+            progress(t, len(found))
+    return sorted(found, key=lambda p: (len(p.steps), [s.sort_key for s in p.steps]))
