@@ -8,7 +8,7 @@ Adding an operation: write its ``.lp`` file and add a line here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import clingo
 
@@ -66,6 +66,8 @@ class Step:
     op: str
     crossings: tuple[int, ...]
     end: str | None = None
+    # Feasible grasps (ASP terms from encodings/grasps.lp); not part of the step's identity.
+    grasps: tuple[str, ...] = field(default=(), compare=False)
 
     @classmethod
     def from_symbol(cls, symbol: clingo.Symbol) -> Step:
@@ -86,7 +88,7 @@ class Step:
 
     def inverted(self) -> Step:
         """The same instance read backwards (UO_x becomes CO_x)."""
-        return Step(OPERATIONS[self.op].inverse, self.crossings, self.end)
+        return Step(OPERATIONS[self.op].inverse, self.crossings, self.end, self.grasps)
 
     def __str__(self) -> str:
         args = [str(c) for c in self.crossings] + ([self.end] if self.end else [])

@@ -10,7 +10,7 @@ the transitions found that way, incrementally over horizons 1..N
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from importlib import resources
 
@@ -19,7 +19,7 @@ import clingo
 from knotasp.notation import Passage, State
 from knotasp.operations import OPERATIONS, Step
 
-TRANSITION = ("state.lp", "faces.lp", "transition.lp")
+TRANSITION = ("state.lp", "faces.lp", "transition.lp", "grasps.lp")
 
 
 @cache
@@ -36,7 +36,8 @@ class Setting:
     one_hand: bool = False
 
     def program(self) -> str:
-        files = list(TRANSITION) + [OPERATIONS[name].encoding for name in self.ops]
+        files = [f for f in TRANSITION if resources.files("knotasp.encodings").joinpath(f).is_file()]
+        files += [OPERATIONS[name].encoding for name in self.ops]
         if self.fixed:
             files.append("fixed_ends.lp")
         if self.one_hand:
@@ -55,10 +56,13 @@ def state_facts(state: State) -> str:
 
 def _read_state(model: clingo.Model, signs: dict[int, int]) -> tuple[Step, State]:
     links: dict[str, str] = {}
+    grasps: list[str] = []
     step = None
     for atom in model.symbols(shown=True):
         if atom.name == "occ":
             step = Step.from_symbol(atom.arguments[0])
+        elif atom.name == "grasp":
+            grasps.append(str(atom.arguments[1]))
         else:
             links[str(atom.arguments[0])] = str(atom.arguments[1])
     passages, node = [], "el"
@@ -66,7 +70,7 @@ def _read_state(model: clingo.Model, signs: dict[int, int]) -> tuple[Step, State
         label, part = node[2:-1].split(",")
         passages.append(Passage(int(label), part, signs[int(label)]))
     assert step is not None
-    return step, State(tuple(passages))
+    return replace(step, grasps=tuple(sorted(grasps))), State(tuple(passages))
 
 
 def successors(state: State, setting: Setting) -> list[tuple[Step, State]]:

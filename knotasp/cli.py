@@ -1,0 +1,120 @@
+"""The ``knotasp`` command line (interfaces.md)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable, Sequence
+
+from knotasp.examples import resolve_state
+from knotasp.graph import GraphTooLarge
+from knotasp.identity import COUNTS, IDENTITIES
+from knotasp.notation import NotationError
+from knotasp.operations import DEFAULT_OPS, OperationError, parse_ops
+from knotasp.planner import NoPlan, Problem, solve
+from knotasp.report import to_dot, to_json, to_text
+from knotasp.solver import Setting
+
+
+class UsageError(Exception):
+    """Bad input: one line on stderr, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line instead of usage + message
+        raise UsageError(message)
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _planning_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("state", nargs="?", default="fig1", help="start state (ASCII or paper form) or example name")
+    p.add_argument("--goal", default="E_l-E_r", help="goal state or example name (default E_l-E_r)")
+    p.add_argument("--horizon", type=_positive, default=12, help="longest plan, in steps (default 12)")
+    p.add_argument("--ops", help=f"comma-separated operations (default {','.join(DEFAULT_OPS)})")
+    p.add_argument("--identity", choices=IDENTITIES, default="shape", help="when two states are the same")
+    p.add_argument("--count", choices=COUNTS, default="typed", help="how transitions are counted")
+    p.add_argument("--fix-left", action="store_true", help="the left end is clamped")
+    p.add_argument("--fix-right", action="store_true", help="the right end is clamped")
+    p.add_argument("--one-hand", action="store_true", help="one hand from the front: type-IV operations only")
+    p.add_argument("--max-states", type=_positive, default=100_000, help="stop exploring beyond this many states")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--dot", metavar="FILE", help="also write the state graph as Graphviz DOT")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="knotasp", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _planning_options(sub.add_parser("solve", help="state graph and all plans up to a horizon"))
+    _planning_options(sub.add_parser("graph", help="the crossing-state graph"))
+    return parser
+
+
+def _problem(args: argparse.Namespace) -> Problem:
+    if args.one_hand:
+        if args.ops and parse_ops(args.ops) != ("UO_IV",):
+            raise UsageError(f"--one-hand allows type-IV operations only; drop --ops {args.ops} or give --ops UO_IV")
+        ops: tuple[str, ...] = ("UO_IV",)
+    else:
+        ops = parse_ops(args.ops) if args.ops else DEFAULT_OPS
+    fixed = tuple(end for end, on in (("left", args.fix_left), ("right", args.fix_right)) if on)
+    start, goal = resolve_state(args.state), resolve_state(args.goal)
+    return Problem(start, goal, Setting(ops, fixed, args.one_hand), args.identity, args.count,
+                   args.horizon, args.max_states)
+
+
+def _progress() -> Callable[[str], None]:
+    """Progress on stderr for long work, only on a terminal and after a second."""
+    started = time.monotonic()
+
+    def show(message: str) -> None:
+        if sys.stderr.isatty() and time.monotonic() - started > 1.0:
+            print(f"\r{message}\033[K", end="", file=sys.stderr, flush=True)
+
+    return show
+
+
+def _run_planning(args: argparse.Namespace) -> int:
+    with_plans = args.command == "solve"
+    result = solve(_problem(args), with_plans=with_plans, progress=_progress())
+    if sys.stderr.isatty():
+        print("\r\033[K", end="", file=sys.stderr)
+    if args.dot:
+        with open(args.dot, "w") as f:
+            f.write(to_dot(result.graph))
+    print(to_json(result, with_plans) if args.json else to_text(result, with_plans))
+    if with_plans and not result.plans:
+        print(f"knotasp: no plan within horizon {args.horizon}", file=sys.stderr)
+        return 1
+    return 0
+
+
+COMMANDS = {"solve": _run_planning, "graph": _run_planning}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        return COMMANDS[args.command](args)
+    except (UsageError, NotationError, OperationError, argparse.ArgumentTypeError) as error:
+        print(f"knotasp: error: {error}", file=sys.stderr)
+        return 2
+    except (NoPlan, GraphTooLarge) as error:
+        print(f"knotasp: {error}", file=sys.stderr)
+        return 1
+    except OSError as error:
+        print(f"knotasp: error: {error.filename or ''}: {error.strerror}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

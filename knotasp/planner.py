@@ -1,0 +1,89 @@
+"""A planning problem end to end: explore, build the graph, enumerate plans.
+
+Unknotting problems are searched forwards. Knotting problems (a goal with
+more crossings than the start) are searched the paper's way: uncrossing
+operations from the goal back to the start, and the plans are read backwards
+as crossing operations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from knotasp.graph import Explored, Graph, build_graph, explore
+from knotasp.identity import identity_key
+from knotasp.notation import State
+from knotasp.solver import Plan, Setting, plans
+
+
+class NoPlan(RuntimeError):
+    """The goal cannot be reached (exit status 1)."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    start: State
+    goal: State
+    setting: Setting
+    identity: str = "shape"
+    count: str = "typed"
+    horizon: int = 12
+    max_states: int = 100_000
+
+    @property
+    def knotting(self) -> bool:
+        return self.goal.size > self.start.size
+
+
+@dataclass
+class Result:
+    problem: Problem
+    graph: Graph
+    explored: Explored
+    plans: list[Plan] = field(default_factory=list)
+
+
+def _reversed(plan: Plan) -> Plan:
+    return Plan(tuple(step.inverted() for step in reversed(plan.steps)), tuple(reversed(plan.states)))
+
+
+def solve(
+    problem: Problem,
+    with_plans: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> Result:
+    """The state graph of ``problem`` and, if asked, all its plans within the horizon."""
+    search_start, search_goal = (problem.goal, problem.start) if problem.knotting else (problem.start, problem.goal)
+    report = progress or (lambda _: None)
+    explored = explore(
+        search_start,
+        problem.setting,
+        problem.max_states,
+        progress=lambda done, seen: report(f"exploring: {done} states expanded, {seen} seen"),
+    )
+    goal_key = identity_key(search_goal, problem.identity)
+    goals = {s for s in explored.successors if identity_key(s, problem.identity) == goal_key}
+    if not goals:
+        raise NoPlan(
+            f"{search_goal.ascii()} cannot be reached from {search_start.ascii()} "
+            f"with {','.join(problem.setting.ops)} (under identity {problem.identity})"
+        )
+    graph = build_graph(explored, goals, problem.identity, problem.count, problem.knotting)
+    result = Result(problem, graph, explored)
+    if with_plans:
+        keep = explored.coreachable(goals)
+        found = plans(
+            explored.edges(keep),
+            search_start,
+            goals,
+            problem.horizon,
+            progress=lambda t, n: report(f"planning: horizon {t}, {n} plans"),
+        )
+        if problem.knotting:
+            found = sorted(
+                (_reversed(p) for p in found),
+                key=lambda p: (len(p.steps), [(s.crossings, s.sort_key) for s in p.steps]),
+            )
+        result.plans = found
+    return result

@@ -1,0 +1,209 @@
+"""The rope world: table, rope (a MuJoCo 4 1-D flexcomp rod), left-end clamp, top camera.
+
+The MJCF is written here. The rope is defined straight in ``qpos0`` so that its
+rest shape is straight (a real rope, not one bent at rest); :meth:`RopeWorld.lay`
+then sets the curved pose through ``qpos``. Other bodies (the arm of the next
+issue) are added as extra ``<worldbody>`` / ``<actuator>`` snippets given to
+:func:`build_mjcf`.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # no screen on these machines
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from knotasp.drawing import Drawing, resample  # noqa: E402
+
+ROPE = "rope"
+CAMERA = "top"
+CLAMP = "clamp"
+ROPE_RGBA = (0.85, 0.30, 0.10, 1.0)  # orange: the eye thresholds this hue
+CLAMP_RGBA = (0.10, 0.25, 0.90, 1.0)  # blue: marks the left end E_l for the eye
+
+
+@dataclass(frozen=True)
+class WorldParams:
+    length: float = 0.8  # rope length, m
+    radius: float = 0.003  # rope radius, m
+    vertices: int = 81  # rope points (edges of 1 cm keep small loops round)
+    young: float = 2e5  # Pa; about 2e5 keeps crossings, 2e6 springs back
+    poisson: float = 0.3
+    damping: float = 0.02  # elasticity damping, s
+    mass: float = 0.04  # kg, whole rope
+    friction: float = 0.9
+    timestep: float = 0.004  # s; the discrete integrator is stable here and fast
+    table_half: float = 0.4  # m, half side of the square table top
+    camera_height: float = 0.8  # m above the table top
+    camera_fovy: float = 45.0  # degrees
+    image_size: int = 640  # square images, pixels
+    lift: float | None = None  # height of an upper strand at a crossing when laid (default 2.2 radii)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera looking straight down at the table (image x = world x, image up = world y)."""
+
+    position: np.ndarray  # (3,) world position of the optical centre
+    fovy: float  # vertical field of view, degrees
+    width: int
+    height: int
+
+    @property
+    def focal(self) -> float:
+        """Focal length in pixels."""
+        return 0.5 * self.height / np.tan(np.radians(self.fovy) / 2.0)
+
+    def to_table(self, u: np.ndarray, v: np.ndarray, depth: np.ndarray) -> np.ndarray:
+        """World coordinates (..., 3) of pixel column ``u``, row ``v`` at metric ``depth``."""
+        x = (np.asarray(u, dtype=float) + 0.5 - self.width / 2.0) / self.focal * depth
+        y = -(np.asarray(v, dtype=float) + 0.5 - self.height / 2.0) / self.focal * depth
+        return np.stack([self.position[0] + x, self.position[1] + y, self.position[2] - depth], axis=-1)
+
+    def to_pixel(self, xy: np.ndarray, z: float = 0.0) -> np.ndarray:
+        """Pixel (column, row) of world points ``xy`` (..., 2) at height ``z``."""
+        depth = self.position[2] - z
+        u = (xy[..., 0] - self.position[0]) / depth * self.focal + self.width / 2.0 - 0.5
+        v = -(xy[..., 1] - self.position[1]) / depth * self.focal + self.height / 2.0 - 0.5
+        return np.stack([u, v], axis=-1)
+
+    @property
+    def metres_per_pixel(self) -> float:
+        return self.position[2] / self.focal
+
+
+def rope_xml(p: WorldParams) -> str:
+    """The clamp (a mocap body holding the first rope edge) with the rope inside it."""
+    spacing = p.length / (p.vertices - 1)
+    rgba = " ".join(map(str, ROPE_RGBA))
+    clamp = " ".join(map(str, CLAMP_RGBA))
+    return f"""
+    <body name="{CLAMP}" mocap="true" pos="0 0 {p.radius}">
+      <geom name="clamp_block" type="box" size="{1.2 * spacing} {2.5 * p.radius} {1.8 * p.radius}"
+            pos="{0.6 * spacing} 0 {0.8 * p.radius}" rgba="{clamp}" contype="0" conaffinity="0"/>
+      <flexcomp name="{ROPE}" type="grid" dim="1" count="{p.vertices} 1 1" spacing="{spacing} 0.1 0.1"
+                pos="{p.length / 2} 0 0" radius="{p.radius}" rgba="{rgba}" mass="{p.mass}">
+        <edge equality="true"/>
+        <elasticity young="{p.young}" poisson="{p.poisson}" damping="{p.damping}"/>
+        <contact selfcollide="auto" condim="3" friction="{p.friction}"/>
+        <pin id="0 1"/>
+      </flexcomp>
+    </body>"""
+
+
+def build_mjcf(p: WorldParams, bodies: tuple[str, ...] = (), actuators: tuple[str, ...] = ()) -> str:
+    """The whole scene; ``bodies`` are extra worldbody snippets, ``actuators`` extra actuators."""
+    h = p.table_half
+    return f"""<mujoco model="knotasp rope world">
+  <compiler angle="radian"/>
+  <option timestep="{p.timestep}" integrator="discrete" gravity="0 0 -9.81"/>
+  <visual>
+    <global offwidth="{p.image_size}" offheight="{p.image_size}"/>
+    <headlight ambient="0.45 0.45 0.45" diffuse="0.4 0.4 0.4" specular="0 0 0"/>
+    <map znear="0.05" zfar="3"/>
+  </visual>
+  <worldbody>
+    <light name="sun" pos="0 0 2" dir="0 0 -1" directional="true" diffuse="0.5 0.5 0.5" castshadow="false"/>
+    <geom name="table" type="box" size="{h} {h} 0.02" pos="0 0 -0.02" rgba="0.93 0.93 0.9 1"
+          friction="{p.friction} 0.005 0.0001"/>
+    <camera name="{CAMERA}" pos="0 0 {p.camera_height}" fovy="{p.camera_fovy}"/>
+    {rope_xml(p)}
+    {"".join(bodies)}
+  </worldbody>
+  <actuator>{"".join(actuators)}</actuator>
+</mujoco>"""
+
+
+@dataclass
+class RopeWorld:
+    params: WorldParams = field(default_factory=WorldParams)
+    bodies: tuple[str, ...] = ()
+    actuators: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        self.model = mujoco.MjModel.from_xml_string(build_mjcf(self.params, self.bodies, self.actuators))
+        self.data = mujoco.MjData(self.model)
+        self._renderer: mujoco.Renderer | None = None
+        flex = 0
+        self._vert0 = self.model.flex_vertadr[flex]
+        self._nvert = self.model.flex_vertnum[flex]
+        self._slides = self._vertex_joints()
+        mujoco.mj_forward(self.model, self.data)
+        self._rest = self.vertices().copy()  # straight rope at qpos0
+
+    def _vertex_joints(self) -> dict[int, int]:
+        """qpos address of the first slide joint of every free rope vertex body ``rope_<i>``."""
+        found = {}
+        for i in range(self.params.vertices):
+            body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f"{ROPE}_{i}")
+            if body >= 0:
+                found[i] = self.model.jnt_qposadr[self.model.body_jntadr[body]]
+        return found
+
+    @property
+    def camera(self) -> Camera:
+        cam = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA)
+        return Camera(
+            self.data.cam_xpos[cam].copy(), float(self.model.cam_fovy[cam]), self.params.image_size, self.params.image_size
+        )
+
+    def vertices(self) -> np.ndarray:
+        """Ground truth rope vertex positions (n, 3), E_l first. Not for the eye."""
+        return self.data.flexvert_xpos[self._vert0 : self._vert0 + self._nvert].copy()
+
+    def lay(self, drawing: Drawing, settle: float = 0.0) -> None:
+        """Put the rope on the drawn curve, upper strands lifted over the crossings, and let it settle."""
+        p = self.params
+        mujoco.mj_resetData(self.model, self.data)
+        lift = p.lift if p.lift is not None else 2.2 * p.radius
+        curve = np.column_stack([drawing.points, drawing.heights(lift, width=max(6 * p.radius, 2.5 * p.length / (p.vertices - 1)))])
+        target = resample(curve, p.vertices)
+        target[:, 2] += p.radius
+        self.data.mocap_pos[0] = target[0]
+        self.data.mocap_quat[0] = _quat_x_to(target[1] - target[0])
+        for i, adr in self._slides.items():
+            self.data.qpos[adr : adr + 3] = target[i] - self._rest_local(i)
+        mujoco.mj_forward(self.model, self.data)
+        if settle > 0:
+            self.settle(settle)
+
+    def _rest_local(self, i: int) -> np.ndarray:
+        """Position of vertex ``i`` at qpos0 with the clamp back at its default pose."""
+        return self._rest[i]
+
+    def settle(self, seconds: float) -> float:
+        """Step for ``seconds`` of simulated time; returns the real-time factor achieved."""
+        import time
+
+        start, steps = time.perf_counter(), int(round(seconds / self.params.timestep))
+        mujoco.mj_step(self.model, self.data, nstep=steps)
+        wall = time.perf_counter() - start
+        return steps * self.params.timestep / wall if wall > 0 else float("inf")
+
+    def render(self) -> tuple[np.ndarray, np.ndarray]:
+        """RGB (h, w, 3) uint8 and metric depth (h, w) float images from the top camera."""
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, self.params.image_size, self.params.image_size)
+        r = self._renderer
+        r.update_scene(self.data, camera=CAMERA)
+        r.disable_depth_rendering()
+        rgb = r.render().copy()
+        r.enable_depth_rendering()
+        depth = r.render().copy()
+        r.disable_depth_rendering()
+        return rgb, depth
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _quat_x_to(direction: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) turning the x axis to ``direction`` about the vertical."""
+    angle = np.arctan2(direction[1], direction[0])
+    return np.array([np.cos(angle / 2), 0.0, 0.0, np.sin(angle / 2)])
