@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -41,7 +42,9 @@ def _planning_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--goal", default="E_l-E_r", help="goal state or example name (default E_l-E_r)")
     p.add_argument("--horizon", type=_positive, default=12, help="longest plan, in steps (default 12)")
     p.add_argument("--ops", help=f"comma-separated operations (default {','.join(DEFAULT_OPS)})")
-    p.add_argument("--identity", choices=IDENTITIES, default="shape", help="when two states are the same")
+    p.add_argument("--identity", choices=IDENTITIES,
+                   help="when two states are the same (default: shape; labels for knotting, so that "
+                        "dividing points keep their labels)")
     p.add_argument("--count", choices=COUNTS, default="typed", help="how transitions are counted")
     p.add_argument("--fix-left", action="store_true", help="the left end is clamped")
     p.add_argument("--fix-right", action="store_true", help="the right end is clamped")
@@ -68,7 +71,8 @@ def _problem(args: argparse.Namespace) -> Problem:
         ops = parse_ops(args.ops) if args.ops else DEFAULT_OPS
     fixed = tuple(end for end, on in (("left", args.fix_left), ("right", args.fix_right)) if on)
     start, goal = resolve_state(args.state), resolve_state(args.goal)
-    return Problem(start, goal, Setting(ops, fixed, args.one_hand), args.identity, args.count,
+    identity = args.identity or ("labels" if goal.size > start.size else "shape")
+    return Problem(start, goal, Setting(ops, fixed, args.one_hand), identity, args.count,
                    args.horizon, args.max_states)
 
 
@@ -111,6 +115,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (NoPlan, GraphTooLarge) as error:
         print(f"knotasp: {error}", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # output piped into head and the like
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at exit
+        return 0
     except OSError as error:
         print(f"knotasp: error: {error.filename or ''}: {error.strerror}", file=sys.stderr)
         return 2

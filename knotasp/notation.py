@@ -37,7 +37,7 @@ class Passage:
         return f"{self.label}{self.part}{'+' if self.sign > 0 else '-'}"
 
     def paper(self, letter: str = "C") -> str:
-        label = str(self.label) if self.label < 10 else "{%d}" % self.label
+        label = str(self.label) if self.label < 10 else f"{{{self.label}}}"
         return f"{letter}_{label}^{{{self.part}{'+' if self.sign > 0 else '-'}}}"
 
 
@@ -146,7 +146,9 @@ def check_well_formed(passages: list[Passage]) -> State:
         if count == 1:
             raise NotationError(f"crossing {label} appears once ({tokens}); it needs an upper and a lower passage")
         if count > 2:
-            raise NotationError(f"crossing {label} appears {count} times ({tokens}); a crossing is passed exactly twice")
+            raise NotationError(
+                f"crossing {label} appears {count} times ({tokens}); a crossing is passed exactly twice"
+            )
         if mine[0].part == mine[1].part:
             which = "upper" if mine[0].upper else "lower"
             raise NotationError(f"crossing {label} is {which} twice ({tokens}); one passage must be u, the other l")

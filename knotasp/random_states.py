@@ -96,7 +96,8 @@ def random_curve_state(n: int, rng: np.random.Generator, max_tries: int = 1000) 
         cut_at = ends[n - 1] + (ends[n] - ends[n - 1]) / 2 if len(ends) > n else len(points) - 1
         cut = int(np.floor(cut_at))
         frac = cut_at - cut
-        points = np.vstack([points[: cut + 1], points[cut] + frac * (points[cut + 1] - points[cut])]) if cut + 1 < len(points) else points
+        if cut + 1 < len(points):
+            points = np.vstack([points[: cut + 1], points[cut] + frac * (points[cut + 1] - points[cut])])
         hits = self_intersections(points)
         if len(hits) != n:
             continue

@@ -5,9 +5,28 @@ from __future__ import annotations
 import json
 
 from knotasp.graph import Graph, Transition
+from knotasp.notation import State
 from knotasp.operations import Step
-from knotasp.planner import Result
+from knotasp.planner import Problem, Result
 from knotasp.solver import Plan
+
+
+def with_dividing_points(state: State, goal: State) -> str | None:
+    """Paper form of a knotting state over the goal's dividing points (Fig. 7).
+
+    The straight rope is divided by the goal's 2n passages into 2n + 1
+    segments; passages already made into crossings are written C_i, the
+    others D_i. Only defined while ``state`` is a sub-sequence of ``goal``.
+    """
+    made = iter(state.passages)
+    current = next(made, None)
+    for passage in goal.passages:
+        if passage == current:
+            current = next(made, None)
+    if current is not None:
+        return None
+    done = set(state.crossings)
+    return goal.paper({label: "C" if label in done else "D" for label in goal.crossings})
 
 
 def _step_json(step: Step) -> dict:
@@ -23,6 +42,20 @@ def _plan_json(graph: Graph, plan: Plan) -> dict:
     for step, a, b in zip(plan.steps, plan.states, plan.states[1:]):
         steps.append({**_step_json(step), "from": graph.name_of(a), "to": graph.name_of(b)})
     return {"steps": steps, "states": [s.ascii() for s in plan.states]}
+
+
+def _state_json(graph: Graph, i: int, problem: Problem) -> dict:
+    state = graph.states[i]
+    out = {"id": graph.name(i), "state": state.ascii(), "paper": state.paper(), "crossings": state.size}
+    if problem.knotting:
+        out["dividing"] = with_dividing_points(state, problem.goal)
+    return out
+
+
+def _paper_line(state: State, problem: Problem) -> str:
+    if problem.knotting:
+        return with_dividing_points(state, problem.goal) or state.paper()
+    return state.paper()
 
 
 def to_json(result: Result, with_plans: bool) -> str:
@@ -42,10 +75,7 @@ def to_json(result: Result, with_plans: bool) -> str:
             "identity": graph.identity,
             "count": graph.count,
             "horizon": problem.horizon,
-            "states": [
-                {"id": graph.name(i), "state": s.ascii(), "paper": s.paper(), "crossings": s.size}
-                for i, s in enumerate(graph.states)
-            ],
+            "states": [_state_json(graph, i, problem) for i in range(len(graph.states))],
             "transitions": [_transition_json(graph, t) for t in graph.transitions],
         }
     )
@@ -77,7 +107,7 @@ def to_text(result: Result, with_plans: bool) -> str:
     ]
     width = len(graph.name(len(graph.states) - 1))
     for i, state in enumerate(graph.states):
-        lines.append(f"  {graph.name(i):<{width}}  {state.paper()}")
+        lines.append(f"  {graph.name(i):<{width}}  {_paper_line(state, problem)}")
     lines += ["", "transitions:"]
     for t in graph.transitions:
         lines.append(f"  {graph.name(t.source):<{width}} -> {graph.name(t.target):<{width}}  {t.step}")

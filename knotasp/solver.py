@@ -73,15 +73,28 @@ def _read_state(model: clingo.Model, signs: dict[int, int]) -> tuple[Step, State
     return replace(step, grasps=tuple(sorted(grasps))), State(tuple(passages))
 
 
-def successors(state: State, setting: Setting) -> list[tuple[Step, State]]:
-    """Every operation instance applicable to ``state`` with the state it yields."""
+def _transition_control(state: State, setting: Setting) -> clingo.Control:
     ctl = clingo.Control(["0", "--warn=none"])
     ctl.add("base", [], setting.program() + state_facts(state))
     ctl.ground([("base", []), ("step", [clingo.Number(1)])])
+    return ctl
+
+
+def successors(state: State, setting: Setting) -> list[tuple[Step, State]]:
+    """Every operation instance applicable to ``state`` with the state it yields."""
+    ctl = _transition_control(state, setting)
     signs = {c: state.sign(c) for c in state.crossings}
     with ctl.solve(yield_=True) as handle:
         found = [_read_state(model, signs) for model in handle]
     return sorted(found, key=lambda pair: pair[0].sort_key)
+
+
+def transition_program_size(state: State, setting: Setting) -> tuple[int, int]:
+    """Atoms and rules of the ground transition program for ``state`` (for benchmarks)."""
+    ctl = _transition_control(state, setting)
+    ctl.solve()
+    lp = ctl.statistics["problem"]["lp"]
+    return int(lp["atoms"]), int(lp["rules"])
 
 
 Edge = tuple[Step, State, State]
@@ -91,6 +104,43 @@ Edge = tuple[Step, State, State]
 class Plan:
     steps: tuple[Step, ...]
     states: tuple[State, ...]  # states[0] is the start, states[-1] the goal
+    grasps: tuple[str, ...] = ()  # with --best: the grasp chosen for each step
+    cost: tuple[int, ...] = ()  # with --best: (steps, side changes, Type-A grasps)
+
+
+def _plan_control(edges: Sequence[Edge], start: State, goals: set[State], best: bool) -> clingo.Control:
+    ids = {start: 0}
+    for _, a, b in edges:
+        ids.setdefault(a, len(ids))
+        ids.setdefault(b, len(ids))
+    facts = [f"start({ids[start]}).\n"] + [f"goal({ids[g]}).\n" for g in goals if g in ids]
+    facts += [f"edge({e},{ids[a]},{ids[b]}).\n" for e, (_, a, b) in enumerate(edges)]
+    program = encoding_text("plan.lp")
+    if best:
+        program += encoding_text("best.lp")
+        for e, (step, _, _) in enumerate(edges):
+            for k, text in enumerate(step.grasps):
+                grasp = clingo.parse_term(text)
+                facts.append(f"option({e},g({e},{k})).\n")
+                facts.append(f"grasp_type(g({e},{k}),{grasp.arguments[0]}).\n")
+                facts.append(f"grasp_side(g({e},{k}),{grasp.arguments[2]}).\n")
+    ctl = clingo.Control(["0", "--warn=none"] + (["--opt-mode=opt"] if best else []))
+    ctl.add("base", [], program + "\n#program base.\n" + "".join(facts))
+    ctl.ground([("base", []), ("check", [clingo.Number(0)])])
+    return ctl
+
+
+def _read_plan(model: clingo.Model, edges: Sequence[Edge], start: State) -> Plan:
+    chosen, used = [], {}
+    for atom in model.symbols(shown=True):
+        if atom.name == "occ":
+            chosen.append((atom.arguments[1].number, atom.arguments[0].number))
+        elif atom.name == "use":  # use(g(E,K),T)
+            used[atom.arguments[1].number] = atom.arguments[0].arguments[1].number
+    chosen.sort()
+    path = [edges[e] for _, e in chosen]
+    grasps = tuple(edges[e][0].grasps[used[t]] for t, e in chosen) if used else ()
+    return Plan(tuple(s for s, _, _ in path), (start, *(b for _, _, b in path)), grasps)
 
 
 def plans(
@@ -99,27 +149,30 @@ def plans(
     goals: set[State],
     horizon: int,
     progress: Callable[[int, int], None] | None = None,
+    best: bool = False,
 ) -> list[Plan]:
-    """All plans of at most ``horizon`` transitions from ``start`` to a goal, shortest first."""
-    ids = {start: 0}
-    for _, a, b in edges:
-        ids.setdefault(a, len(ids))
-        ids.setdefault(b, len(ids))
-    facts = [f"start({ids[start]}).\n"] + [f"goal({ids[g]}).\n" for g in goals if g in ids]
-    facts += [f"edge({e},{ids[a]},{ids[b]}).\n" for e, (_, a, b) in enumerate(edges)]
-    ctl = clingo.Control(["0", "--warn=none"])
-    ctl.add("base", [], encoding_text("plan.lp") + "\n#program base.\n" + "".join(facts))
-    ctl.ground([("base", []), ("check", [clingo.Number(0)])])
-    found: list[Plan] = [Plan((), (start,))] if start in goals else []
+    """All plans of at most ``horizon`` transitions from ``start`` to a goal, shortest first.
+
+    With ``best``, only one: a cheapest plan by ``best.lp`` at the first horizon
+    that has any, with its grasps and its cost.
+    """
+    ctl = _plan_control(edges, start, goals, best)
+    if start in goals:
+        return [Plan((), (start,), (), (0, 0, 0))] if best else [Plan((), (start,))]
+    found: list[Plan] = []
     for t in range(1, horizon + 1):
         ctl.ground([("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])])
         ctl.assign_external(clingo.Function("query", [clingo.Number(t - 1)]), False)
         ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
         with ctl.solve(yield_=True) as handle:
             for model in handle:
-                chosen = sorted((a.arguments[1].number, a.arguments[0].number) for a in model.symbols(shown=True))
-                path = [edges[e] for _, e in chosen]
-                found.append(Plan(tuple(s for s, _, _ in path), (start, *(b for _, _, b in path))))
+                plan = _read_plan(model, edges, start)
+                if best:  # models improve until the last one, an optimum
+                    found = [replace(plan, cost=(t, *model.cost))]
+                else:
+                    found.append(plan)
         if progress:
             progress(t, len(found))
+        if best and found:
+            break
     return sorted(found, key=lambda p: (len(p.steps), [s.sort_key for s in p.steps]))
