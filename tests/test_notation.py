@@ -75,7 +75,7 @@ def test_bowknot_restorations_of_the_lost_symbol():
     """The seed text lost C_1^{u+}. Six placements are planar; the four named in
     crossing-states.md §5 (after E_l, 1l+, 7u+, 9l+) give the paper's 44 states
     and 75 transitions, the other two do not."""
-    lost = ("1l+ 2l+ 3u+ 4u- 5l- 6u- 7u+ 8u+ 9l+ 10u+ 8l+ 9u+ 10l+ 11l+ 3l+ 4l- 5u- 6l- 7l+ 2u+ 11u+").split(" ")
+    lost = resolve_state("bowknot").ascii().split()[1:]  # the seed text, without C_1^{u+}
     figures = {}
     for i in range(len(lost) + 1):
         state = _unchecked(" ".join(lost[:i] + ["1u+"] + lost[i:]))
