@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
 from collections.abc import Callable, Sequence
 
-from knotasp.examples import resolve_state
+from knotasp.examples import LIBRARY, resolve_state
 from knotasp.graph import GraphTooLarge
 from knotasp.identity import COUNTS, IDENTITIES
 from knotasp.notation import NotationError
@@ -59,6 +60,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _planning_options(sub.add_parser("solve", help="state graph and all plans up to a horizon"))
     _planning_options(sub.add_parser("graph", help="the crossing-state graph"))
+    library = sub.add_parser("library", help="the named knots every command accepts")
+    library.add_argument("--json", action="store_true", help="print one JSON array")
     return parser
 
 
@@ -102,7 +105,21 @@ def _run_planning(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"solve": _run_planning, "graph": _run_planning}
+def _run_library(args: argparse.Namespace) -> int:
+    rows = [(k, resolve_state(k.name)) for k in LIBRARY.values()]
+    if args.json:
+        print(json.dumps([{"name": k.name, "state": s.ascii(), "paper": s.paper(), "crossings": s.size,
+                           "description": k.description, "source": k.source} for k, s in rows], indent=1))
+        return 0
+    width = max(len(k.name) for k, _ in rows)
+    for knot, state in rows:
+        print(f"{knot.name:<{width}}  {state.size:>2} crossings  {knot.description}")
+        print(f"{'':<{width}}  {state.ascii()}")
+        print(f"{'':<{width}}  source: {knot.source}")
+    return 0
+
+
+COMMANDS = {"solve": _run_planning, "graph": _run_planning, "library": _run_library}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -95,7 +95,7 @@ def test_no_plan_within_horizon_exits_1(capsys):
         (["solve", "1u+ 1l-"], "crossing 1 has two signs"),
         (["solve", "1u+ 2u+ 1l+ 2l+"], "not realizable"),
         (["solve", "1u+ ### 1l+"], "cannot read token '###'"),
-        (["solve", "granny"], "unknown example 'granny'"),
+        (["solve", "trefoil"], "unknown example 'trefoil'"),
         (["graph", "fig1", "--goal", "1u+"], "crossing 1 appears once"),
         (["solve", "--ops", "UO_V"], "unknown operation 'UO_V'"),
         (["solve", "--ops", "CO_IV"], "give its uncrossing form UO_IV"),
