@@ -18,4 +18,7 @@ side_change(t) :- approach(S,t), approach(S2,t-1), S != S2.
 #minimize { 1@2,t : side_change(t) }.
 #minimize { 1@1,t : use(K,t), grasp_type(K,a) }.
 
+% The driver reports the cost from these.
 #show use/2.
+#show side_change/1.
+#show type_a(t) : use(K,t), grasp_type(K,a).

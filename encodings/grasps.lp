@@ -84,7 +84,7 @@ region_segment(ao_iii(I,J,K),P,Q,Kd,t) :- applicable(ao_iii(I,J,K),t), valid_tri
 % b, across: move a region segment across the other side of the bigon or
 %   across the opposite corner of the triangle. The other strands pass the
 %   grasp point, so only a segment they all pass on one side can be moved:
-%   the uu segment from the front (the collision rule refuses the rest).
+%   the uu segment from the front (reach and collision refuse the rest).
 % a, across: the upper part (the strand over the region, held on its uu
 %   segment) or the lower part (held on its ll segment) carried across as a
 %   rigid body; the other strands pass its grasp point as for b.
@@ -151,7 +151,7 @@ holds(O,g(Ty,X,S,M),P,Q,t) :- candidate(O,g(Ty,X,S,M),t), held(O,X,P,Q,t).
 allowed(O,G,t) :- candidate(O,G,t), not excluded(O,G,t).
 grasp(O,g(Ty,X,either,M),t) :- allowed(O,g(Ty,X,front,M),t), allowed(O,g(Ty,X,back,M),t).
 grasp(O,g(Ty,X,S,M),t) :- allowed(O,g(Ty,X,S,M),t), opposite(S,S2), not allowed(O,g(Ty,X,S2,M),t).
-:- occ(O,t), not grasp(O,_,t).
+:- occ(O,t), not knotting, not grasp(O,_,t).
 
 % ---- The inverse step (knotting, section V and Fig. 6(a)): the CO inverse of
 % O acts on the state at t and recreates the crossings O removes. For each of
@@ -163,6 +163,10 @@ co_candidate(O,g(b,point(C,u),front,across),t) :- applicable(O,t), removes(O,C,t
 lay(O,point(C,u),point(C,l),S,t) :- applicable(O,t), removes(O,C,t), sign(C,S).
 #defined co_excluded/3.
 co_grasp(O,G,t) :- co_candidate(O,G,t), not co_excluded(O,G,t).
+% In a knotting search (the driver says `knotting`) the step is executed as
+% its CO inverse, so it is that inverse that needs a grasp.
+#defined knotting/0.
+:- occ(O,t), knotting, not co_grasp(O,_,t).
 
 #show grasp(O,G) : grasp(O,G,t), occ(O,t).
 #show co_grasp(O,G) : co_grasp(O,G,t), occ(O,t).

@@ -14,6 +14,7 @@ from knotasp.graph import GraphTooLarge
 from knotasp.identity import COUNTS, IDENTITIES
 from knotasp.notation import NotationError
 from knotasp.operations import DEFAULT_OPS, OperationError, parse_ops
+from knotasp.patterns import format_pattern_table, pattern_table
 from knotasp.planner import NoPlan, Problem, solve
 from knotasp.report import to_dot, to_json, to_text
 from knotasp.solver import Setting
@@ -51,6 +52,8 @@ def _planning_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fix-right", action="store_true", help="the right end is clamped")
     p.add_argument("--one-hand", action="store_true", help="one hand from the front: type-IV operations only")
     p.add_argument("--max-states", type=_positive, default=100_000, help="stop exploring beyond this many states")
+    p.add_argument("--best", action="store_true",
+                   help="one cheapest plan: fewest steps, then fewest changes of grasp side, then fewest Type-A grasps")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--dot", metavar="FILE", help="also write the state graph as Graphviz DOT")
 
@@ -62,6 +65,8 @@ def build_parser() -> argparse.ArgumentParser:
     _planning_options(sub.add_parser("graph", help="the crossing-state graph"))
     library = sub.add_parser("library", help="the named knots every command accepts")
     library.add_argument("--json", action="store_true", help="print one JSON array")
+    patterns = sub.add_parser("patterns", help="the grasp patterns the encodings give, per operation")
+    patterns.add_argument("--json", action="store_true", help="print one JSON array")
     return parser
 
 
@@ -76,7 +81,7 @@ def _problem(args: argparse.Namespace) -> Problem:
     start, goal = resolve_state(args.state), resolve_state(args.goal)
     identity = args.identity or ("labels" if goal.size > start.size else "shape")
     return Problem(start, goal, Setting(ops, fixed, args.one_hand), identity, args.count,
-                   args.horizon, args.max_states)
+                   args.horizon, args.max_states, best=args.best)
 
 
 def _progress() -> Callable[[str], None]:
@@ -105,6 +110,12 @@ def _run_planning(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_patterns(args: argparse.Namespace) -> int:
+    rows = pattern_table()
+    print(json.dumps(rows, indent=1) if args.json else format_pattern_table(rows))
+    return 0
+
+
 def _run_library(args: argparse.Namespace) -> int:
     rows = [(k, resolve_state(k.name)) for k in LIBRARY.values()]
     if args.json:
@@ -119,7 +130,7 @@ def _run_library(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"solve": _run_planning, "graph": _run_planning, "library": _run_library}
+COMMANDS = {"solve": _run_planning, "graph": _run_planning, "library": _run_library, "patterns": _run_patterns}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -66,8 +66,13 @@ class Step:
     op: str
     crossings: tuple[int, ...]
     end: str | None = None
-    # Feasible grasps (ASP terms from encodings/grasps.lp); not part of the step's identity.
+    # Feasible grasps as ASP terms of encodings/grasps.lp: for this step, for its
+    # inverse (a CO step when a knotting plan is read forwards), and the lay/4
+    # atoms saying which dividing point a CO step lays across which. They are
+    # not part of the step's identity.
     grasps: tuple[str, ...] = field(default=(), compare=False)
+    co_grasps: tuple[str, ...] = field(default=(), compare=False)
+    lays: tuple[str, ...] = field(default=(), compare=False)
 
     @classmethod
     def from_symbol(cls, symbol: clingo.Symbol) -> Step:
@@ -88,7 +93,7 @@ class Step:
 
     def inverted(self) -> Step:
         """The same instance read backwards (UO_x becomes CO_x)."""
-        return Step(OPERATIONS[self.op].inverse, self.crossings, self.end, self.grasps)
+        return Step(OPERATIONS[self.op].inverse, self.crossings, self.end, self.co_grasps, self.grasps, self.lays)
 
     def __str__(self) -> str:
         args = [str(c) for c in self.crossings] + ([self.end] if self.end else [])

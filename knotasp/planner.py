@@ -9,7 +9,7 @@ as crossing operations.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from knotasp.graph import Explored, Graph, build_graph, explore
 from knotasp.identity import identity_key
@@ -30,6 +30,7 @@ class Problem:
     count: str = "typed"
     horizon: int = 12
     max_states: int = 100_000
+    best: bool = False  # one cheapest plan (encodings/best.lp) instead of all
 
     @property
     def knotting(self) -> bool:
@@ -45,7 +46,9 @@ class Result:
 
 
 def _reversed(plan: Plan) -> Plan:
-    return Plan(tuple(step.inverted() for step in reversed(plan.steps)), tuple(reversed(plan.states)))
+    """A plan of the uncrossing search read backwards, as crossing operations."""
+    steps = tuple(step.inverted() for step in reversed(plan.steps))
+    return replace(plan, steps=steps, states=plan.states[::-1], grasps=plan.grasps[::-1])
 
 
 def solve(
@@ -56,9 +59,10 @@ def solve(
     """The state graph of ``problem`` and, if asked, all its plans within the horizon."""
     search_start, search_goal = (problem.goal, problem.start) if problem.knotting else (problem.start, problem.goal)
     report = progress or (lambda _: None)
+    setting = replace(problem.setting, knotting=problem.knotting)
     explored = explore(
         search_start,
-        problem.setting,
+        setting,
         problem.max_states,
         progress=lambda done, seen: report(f"exploring: {done} states expanded, {seen} seen"),
     )
@@ -72,13 +76,16 @@ def solve(
     graph = build_graph(explored, goals, problem.identity, problem.count, problem.knotting)
     result = Result(problem, graph, explored)
     if with_plans:
-        keep = explored.coreachable(goals)
+        edges = explored.edges(explored.coreachable(goals))
+        if problem.knotting:  # grasps are chosen for the CO steps that will be executed
+            edges = [(replace(step, grasps=step.co_grasps), a, b) for step, a, b in edges]
         found = plans(
-            explored.edges(keep),
+            edges,
             search_start,
             goals,
             problem.horizon,
             progress=lambda t, n: report(f"planning: horizon {t}, {n} plans"),
+            best=problem.best,
         )
         if problem.knotting:
             found = sorted(

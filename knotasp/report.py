@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import json
 
+import clingo
+
 from knotasp.graph import Graph, Transition
+from knotasp.grasps import Grasp, rank
 from knotasp.notation import State
 from knotasp.operations import Step
 from knotasp.planner import Problem, Result
@@ -29,8 +32,40 @@ def with_dividing_points(state: State, goal: State) -> str | None:
     return goal.paper({label: "C" if label in done else "D" for label in goal.crossings})
 
 
+def step_grasps(step: Step) -> list[tuple[str, Grasp]]:
+    """The feasible grasps of a step as (ASP term, Grasp), best first.
+
+    A CO step's grasp holds a dividing point; its lay/4 atom says across which
+    point it is laid and with which sign.
+    """
+    lays = {str(clingo.parse_term(atom).arguments[1]): atom for atom in step.lays}
+    found = []
+    for term in step.grasps:
+        target = str(clingo.parse_term(term).arguments[1])
+        found.append((term, Grasp.from_term(term, lays.get(target))))
+    return sorted(found, key=lambda pair: rank(pair[1]))
+
+
 def _step_json(step: Step) -> dict:
     return {"op": step.op, "crossings": list(step.crossings), "end": step.end}
+
+
+def chosen_grasp(plan: Plan, n: int) -> Grasp | None:
+    """The grasp for step ``n``: the one ``--best`` chose, else the step's preferred one."""
+    options = step_grasps(plan.steps[n])
+    if plan.grasps:
+        return next(g for term, g in options if term == plan.grasps[n])
+    return options[0][1] if options else None
+
+
+def plan_steps(graph: Graph, plan: Plan) -> list[dict]:
+    """The steps of a plan as in ``--json``: operation, states, the grasp and how many grasps are feasible."""
+    steps = []
+    for n, (step, a, b) in enumerate(zip(plan.steps, plan.states, plan.states[1:])):
+        grasp = chosen_grasp(plan, n)
+        steps.append({**_step_json(step), "from": graph.name_of(a), "to": graph.name_of(b),
+                      "grasp": grasp.to_json(a) if grasp else None, "options": len(step.grasps)})
+    return steps
 
 
 def _transition_json(graph: Graph, t: Transition) -> dict:
@@ -38,10 +73,10 @@ def _transition_json(graph: Graph, t: Transition) -> dict:
 
 
 def _plan_json(graph: Graph, plan: Plan) -> dict:
-    steps = []
-    for step, a, b in zip(plan.steps, plan.states, plan.states[1:]):
-        steps.append({**_step_json(step), "from": graph.name_of(a), "to": graph.name_of(b)})
-    return {"steps": steps, "states": [s.ascii() for s in plan.states]}
+    out = {"steps": plan_steps(graph, plan), "states": [s.ascii() for s in plan.states]}
+    if plan.cost:
+        out["cost"] = dict(zip(("steps", "side_changes", "type_a_grasps"), plan.cost))
+    return out
 
 
 def _state_json(graph: Graph, i: int, problem: Problem) -> dict:
@@ -84,11 +119,26 @@ def to_json(result: Result, with_plans: bool) -> str:
     return json.dumps(out, indent=1)
 
 
+def _dividing(token: str) -> str:
+    """``1u-`` as the dividing point ``D_1^{u-}``."""
+    return f"D_{token[:-2]}^{{{token[-2:]}}}"
+
+
+def grasp_text(grasp: dict) -> str:
+    """``b 2u-:E_r front along``, ``a upper 2l-:3u- front across``, ``D_1^{u-} onto D_1^{l-} front across``."""
+    if grasp.get("point"):
+        held = f"{_dividing(grasp['point'])} onto {_dividing(grasp['cross'])}"
+    else:
+        held = " ".join([grasp["type"], *([grasp["part"]] if grasp.get("part") else []), ":".join(grasp["segment"])])
+    return f"{held} {grasp['side']} {grasp['motion']}"
+
+
 def plan_line(graph: Graph, plan: Plan) -> str:
-    """``S1 -UO_II(4,5)-> S2 -UO_IV(3,right)-> S5``."""
+    """``S1 -UO_II(4,5) [b 4u+:5u- front across]-> S2 ...``: states, steps and their grasps."""
     parts = [graph.name_of(plan.states[0])]
-    for step, state in zip(plan.steps, plan.states[1:]):
-        parts.append(f"-{step}-> {graph.name_of(state)}")
+    for step, shown in zip(plan.steps, plan_steps(graph, plan)):
+        grasp = f" [{grasp_text(shown['grasp'])}]" if shown["grasp"] else ""
+        parts.append(f"-{step}{grasp}-> {shown['to']}")
     return " ".join(parts)
 
 
@@ -115,7 +165,10 @@ def to_text(result: Result, with_plans: bool) -> str:
         lines += ["", "plans:"]
         digits = len(str(len(result.plans)))
         for n, plan in enumerate(result.plans, start=1):
-            lines.append(f"  {n:>{digits}}. {plan_line(graph, plan)}")
+            cost = ""
+            if plan.cost:
+                cost = f"   (cost: {plan.cost[0]} steps, {plan.cost[1]} side changes, {plan.cost[2]} Type-A grasps)"
+            lines.append(f"  {n:>{digits}}. {plan_line(graph, plan)}{cost}")
     return "\n".join(lines)
 
 

@@ -34,6 +34,7 @@ class Setting:
     ops: tuple[str, ...]
     fixed: tuple[str, ...] = ()  # "left", "right"
     one_hand: bool = False
+    knotting: bool = False  # steps are searched as UO but executed as their CO inverse
 
     def program(self) -> str:
         files = [f for f in TRANSITION if resources.files("knotasp.encodings").joinpath(f).is_file()]
@@ -42,7 +43,7 @@ class Setting:
             files.append("fixed_ends.lp")
         if self.one_hand:
             files.append("one_hand.lp")
-        facts = "".join(f"fixed({end}).\n" for end in self.fixed)
+        facts = "".join(f"fixed({end}).\n" for end in self.fixed) + ("knotting.\n" if self.knotting else "")
         return "\n".join(encoding_text(f) for f in files) + "\n#program base.\n" + facts
 
 
@@ -56,21 +57,24 @@ def state_facts(state: State) -> str:
 
 def _read_state(model: clingo.Model, signs: dict[int, int]) -> tuple[Step, State]:
     links: dict[str, str] = {}
-    grasps: list[str] = []
+    terms: dict[str, list[str]] = {"grasp": [], "co_grasp": [], "lay": []}
     step = None
     for atom in model.symbols(shown=True):
         if atom.name == "occ":
             step = Step.from_symbol(atom.arguments[0])
-        elif atom.name == "grasp":
-            grasps.append(str(atom.arguments[1]))
-        else:
+        elif atom.name == "next":
             links[str(atom.arguments[0])] = str(atom.arguments[1])
+        elif atom.name == "lay":
+            terms["lay"].append(str(atom))
+        else:
+            terms[atom.name].append(str(atom.arguments[1]))
     passages, node = [], "el"
     while (node := links[node]) != "er":
         label, part = node[2:-1].split(",")
         passages.append(Passage(int(label), part, signs[int(label)]))
     assert step is not None
-    return replace(step, grasps=tuple(sorted(grasps))), State(tuple(passages))
+    grasps, co_grasps, lays = (tuple(sorted(terms[k])) for k in ("grasp", "co_grasp", "lay"))
+    return replace(step, grasps=grasps, co_grasps=co_grasps, lays=lays), State(tuple(passages))
 
 
 def _transition_control(state: State, setting: Setting) -> clingo.Control:
@@ -131,16 +135,21 @@ def _plan_control(edges: Sequence[Edge], start: State, goals: set[State], best: 
 
 
 def _read_plan(model: clingo.Model, edges: Sequence[Edge], start: State) -> Plan:
-    chosen, used = [], {}
+    chosen, used, changes, type_a = [], {}, 0, 0
     for atom in model.symbols(shown=True):
         if atom.name == "occ":
             chosen.append((atom.arguments[1].number, atom.arguments[0].number))
         elif atom.name == "use":  # use(g(E,K),T)
             used[atom.arguments[1].number] = atom.arguments[0].arguments[1].number
+        elif atom.name == "side_change":
+            changes += 1
+        elif atom.name == "type_a":
+            type_a += 1
     chosen.sort()
     path = [edges[e] for _, e in chosen]
     grasps = tuple(edges[e][0].grasps[used[t]] for t, e in chosen) if used else ()
-    return Plan(tuple(s for s, _, _ in path), (start, *(b for _, _, b in path)), grasps)
+    cost = (len(path), changes, type_a) if used else ()
+    return Plan(tuple(s for s, _, _ in path), (start, *(b for _, _, b in path)), grasps, cost)
 
 
 def plans(
@@ -168,7 +177,7 @@ def plans(
             for model in handle:
                 plan = _read_plan(model, edges, start)
                 if best:  # models improve until the last one, an optimum
-                    found = [replace(plan, cost=(t, *model.cost))]
+                    found = [plan]
                 else:
                     found.append(plan)
         if progress:

@@ -1,0 +1,147 @@
+"""Grasps of a step, read from the ASP terms of ``encodings/grasps.lp``.
+
+The encoding decides which grasps realize an operation; this module only
+reads its terms and renders them for the runner:
+
+- ``g(Type, Target, Side, Motion)`` shown as ``grasp(O, G)`` (uncrossing and
+  arranging steps) and as ``co_grasp(O, G)`` (the CO inverse of O, for
+  knotting plans printed forwards);
+- ``lay(O, From, Onto, Sign)``: for a CO step, the dividing point the hand
+  carries (``From``), the one it lays it across (``Onto``) and the sign of the
+  crossing they make.
+
+Targets are ``seg(P, Q)`` (a segment, ends ``el``/``er``), ``part(Level,
+seg(P, Q))`` (the upper or lower part of the crossing region held on that
+segment) and ``point(C, u|l)`` (a dividing point D_C of a CO step).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import clingo
+
+from knotasp.notation import Passage, State
+
+SIDES = ("front", "either", "back")  # preference order for the default grasp
+TYPES = ("b", "c", "a")
+MOTIONS = ("along", "across", "swing", "twist")
+ENDS = {"el": "E_l", "er": "E_r"}
+
+Node = str  # an ASP node of the state path: "el", "er" or "p(3,u)"
+
+
+def _node(symbol: clingo.Symbol) -> Node:
+    return str(symbol)
+
+
+def _point(symbol: clingo.Symbol) -> tuple[int, str]:
+    """``point(C, u)`` or ``p(C, u)`` as (crossing, part)."""
+    label, part = symbol.arguments
+    return label.number, part.name
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """One grasp: what is held, from which side, and the unit motion."""
+
+    type: str  # "a" (rigid part), "b" (target segment), "c" (adjoining segment)
+    side: str  # "front", "back" or "either"
+    motion: str  # "along", "across", "twist" or "swing"
+    segment: tuple[Node, Node] | None = None  # the held segment (types a, b, c)
+    part: str | None = None  # "upper" or "lower" (type a)
+    point: tuple[int, str] | None = None  # the dividing point held (CO steps)
+    cross: tuple[int, str] | None = None  # the dividing point it is laid across (CO steps)
+    sign: int | None = None  # the sign of the crossing made (CO steps)
+    position: float | None = 0.5  # along the held segment, from its first symbol
+
+    @classmethod
+    def from_term(cls, text: str, lay: str | None = None) -> Grasp:
+        """Read ``g(Type,Target,Side,Motion)``; ``lay`` is the step's ``lay(O,From,Onto,Sign)`` atom."""
+        term = clingo.parse_term(text)
+        if term.name != "g" or len(term.arguments) != 4:
+            raise ValueError(f"not a grasp term g(Type,Target,Side,Motion): {text!r}")
+        kind, target, side, motion = term.arguments
+        fields: dict = {"type": kind.name, "side": side.name, "motion": motion.name}
+        if target.name == "seg":
+            fields["segment"] = tuple(_node(a) for a in target.arguments)
+        elif target.name == "part":
+            level, seg = target.arguments
+            fields["part"] = level.name
+            fields["segment"] = tuple(_node(a) for a in seg.arguments)
+        elif target.name == "point":
+            fields["point"] = _point(target)
+            fields["position"] = None  # a dividing point, not a place along a segment
+        else:
+            raise ValueError(f"unknown grasp target {target}")
+        if lay is not None:
+            atom = clingo.parse_term(lay)
+            held, onto, sign = atom.arguments[-3:]
+            if fields.get("point") != _point(held):
+                raise ValueError(f"{lay!r} does not lay the point grasped by {text!r}")
+            fields["cross"] = _point(onto)
+            fields["sign"] = sign.number
+        return cls(**fields)
+
+    def symbol(self, node: Node, state: State) -> str:
+        """An ASP node as the ASCII token of ``state`` (``3u-``), ``E_l`` or ``E_r``."""
+        if node in ENDS:
+            return ENDS[node]
+        label, part = _point(clingo.parse_term(node))
+        return Passage(label, part, state.sign(label)).ascii()
+
+    def _point_token(self, point: tuple[int, str], state: State) -> str:
+        label, part = point
+        sign = self.sign if self.sign is not None else state.sign(label)
+        return Passage(label, part, sign).ascii()
+
+    def to_json(self, state: State) -> dict:
+        """The object the runner consumes; ``state`` is the state the step acts on (its signs)."""
+        out: dict = {"type": self.type}
+        if self.segment is not None:
+            out["segment"] = [self.symbol(n, state) for n in self.segment]
+        if self.part is not None:
+            out["part"] = self.part
+        if self.point is not None:
+            out["point"] = self._point_token(self.point, state)
+        out |= {"position": self.position, "side": self.side, "motion": self.motion}
+        out["cross"] = self._point_token(self.cross, state) if self.cross is not None else None
+        out["sign"] = self.sign
+        return out
+
+
+def rank(grasp: Grasp) -> tuple:
+    """Preference for a default grasp: front, either, back; then b, c, a; then motion."""
+    return (
+        SIDES.index(grasp.side),
+        TYPES.index(grasp.type),
+        MOTIONS.index(grasp.motion),
+        grasp.segment or (),
+        grasp.point or (),
+        grasp.part or "",
+    )
+
+
+def parse_grasps(terms: tuple[str, ...] | list[str]) -> list[Grasp]:
+    """The grasps of a step (``Step.grasps``), best first."""
+    return sorted((Grasp.from_term(t) for t in terms), key=rank)
+
+
+def default_grasp(terms: tuple[str, ...] | list[str]) -> Grasp | None:
+    """The preferred grasp of a step, or None when the step carries none."""
+    found = parse_grasps(terms)
+    return found[0] if found else None
+
+
+def read_co_grasps(atoms: Iterable[clingo.Symbol]) -> tuple[Grasp, ...]:
+    """The CO grasps among a model's shown atoms: ``co_grasp(O,G)`` joined with ``lay(O,From,Onto,Sign)``."""
+    atoms = list(atoms)
+    lays = {str(a.arguments[1]): a for a in atoms if a.name == "lay"}
+    found = []
+    for atom in atoms:
+        if atom.name == "co_grasp":
+            term = atom.arguments[1]
+            lay = lays.get(str(term.arguments[1]))
+            found.append(Grasp.from_term(str(term), str(lay) if lay else None))
+    return tuple(sorted(found, key=rank))
