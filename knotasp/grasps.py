@@ -5,7 +5,8 @@ reads its terms and renders them for the runner:
 
 - ``g(Type, Target, Side, Motion)`` shown as ``grasp(O, G)`` (uncrossing and
   arranging steps) and as ``co_grasp(O, G)`` (the CO inverse of O, for
-  knotting plans printed forwards);
+  knotting plans printed forwards); the driver keeps them in ``Step.grasps``
+  and ``Step.co_grasps`` (swapped by ``Step.inverted``);
 - ``lay(O, From, Onto, Sign)``: for a CO step, the dividing point the hand
   carries (``From``), the one it lays it across (``Onto``) and the sign of the
   crossing they make.
@@ -17,12 +18,12 @@ segment) and ``point(C, u|l)`` (a dividing point D_C of a CO step).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import dataclass
 
 import clingo
 
 from knotasp.notation import Passage, State
+from knotasp.operations import Step
 
 SIDES = ("front", "either", "back")  # preference order for the default grasp
 TYPES = ("b", "c", "a")
@@ -134,14 +135,15 @@ def default_grasp(terms: tuple[str, ...] | list[str]) -> Grasp | None:
     return found[0] if found else None
 
 
-def read_co_grasps(atoms: Iterable[clingo.Symbol]) -> tuple[Grasp, ...]:
-    """The CO grasps among a model's shown atoms: ``co_grasp(O,G)`` joined with ``lay(O,From,Onto,Sign)``."""
-    atoms = list(atoms)
-    lays = {str(a.arguments[1]): a for a in atoms if a.name == "lay"}
+def step_grasps(step: Step) -> list[tuple[str, Grasp]]:
+    """The feasible grasps of a step as (ASP term, Grasp), best first.
+
+    A CO step's grasp holds a dividing point; the step's ``lay/4`` atom says
+    across which point it is laid and with which sign.
+    """
+    lays = {str(clingo.parse_term(atom).arguments[1]): atom for atom in step.lays}
     found = []
-    for atom in atoms:
-        if atom.name == "co_grasp":
-            term = atom.arguments[1]
-            lay = lays.get(str(term.arguments[1]))
-            found.append(Grasp.from_term(str(term), str(lay) if lay else None))
-    return tuple(sorted(found, key=rank))
+    for term in step.grasps:
+        target = str(clingo.parse_term(term).arguments[1])
+        found.append((term, Grasp.from_term(term, lays.get(target))))
+    return sorted(found, key=lambda pair: rank(pair[1]))

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import json
 
-import clingo
-
 from knotasp.graph import Graph, Transition
-from knotasp.grasps import Grasp, rank
+from knotasp.grasps import Grasp, step_grasps
 from knotasp.notation import State
 from knotasp.operations import Step
 from knotasp.planner import Problem, Result
@@ -30,20 +28,6 @@ def with_dividing_points(state: State, goal: State) -> str | None:
         return None
     done = set(state.crossings)
     return goal.paper({label: "C" if label in done else "D" for label in goal.crossings})
-
-
-def step_grasps(step: Step) -> list[tuple[str, Grasp]]:
-    """The feasible grasps of a step as (ASP term, Grasp), best first.
-
-    A CO step's grasp holds a dividing point; its lay/4 atom says across which
-    point it is laid and with which sign.
-    """
-    lays = {str(clingo.parse_term(atom).arguments[1]): atom for atom in step.lays}
-    found = []
-    for term in step.grasps:
-        target = str(clingo.parse_term(term).arguments[1])
-        found.append((term, Grasp.from_term(term, lays.get(target))))
-    return sorted(found, key=lambda pair: rank(pair[1]))
 
 
 def _step_json(step: Step) -> dict:

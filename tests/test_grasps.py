@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import clingo
 import pytest
 
 from knotasp.examples import resolve_state
 from knotasp.graph import explore
-from knotasp.grasps import Grasp, default_grasp, parse_grasps, rank, read_co_grasps
+from knotasp.grasps import Grasp, default_grasp, parse_grasps, rank, step_grasps
 from knotasp.notation import State, parse_state
 from knotasp.patterns import (
     CANONICAL,
@@ -19,7 +18,7 @@ from knotasp.patterns import (
     patterns,
     target_words,
 )
-from knotasp.solver import Setting, plans, state_facts, successors
+from knotasp.solver import Setting, plans, successors
 
 ALL_OPS = Setting(("UO_I", "UO_II", "UO_IV", "AO_III"))
 EMPTY = parse_state("")
@@ -176,26 +175,17 @@ def test_fixed_end_excludes_its_terminal_segment_only():
 
 
 def co_grasps(state: State, setting: Setting) -> dict[str, tuple[Grasp, ...]]:
-    """CO grasps of every step, read the way the driver would read them."""
-    ctl = clingo.Control(["0", "--warn=none"])
-    ctl.add("base", [], setting.program() + state_facts(state))
-    ctl.ground([("base", []), ("step", [clingo.Number(1)])])
-    found = {}
-    with ctl.solve(yield_=True) as handle:
-        for model in handle:
-            atoms = model.symbols(shown=True)
-            (occ,) = [a for a in atoms if a.name == "occ"]
-            found[str(occ.arguments[0])] = read_co_grasps(atoms)
-    return found
+    """CO grasps of every step: the grasps of the step read backwards."""
+    return {str(step): tuple(g for _, g in step_grasps(step.inverted())) for step, _ in successors(state, setting)}
 
 
 def test_co_iv_grasps_the_upper_dividing_point_and_lays_it_with_the_sign():
     """Fig. 7: CO_IV(1) grasps D_1^{u-} and crosses it on D_1^{l-} (a left-hand crossing)."""
     state = resolve_state("fig7")
     found = co_grasps(state, Setting(("UO_IV",), one_hand=True))
-    assert set(found) == {"uo_iv(1,left)", "uo_iv(3,right)"}
+    assert set(found) == {"UO_IV(1,left)", "UO_IV(3,right)"}
     for op, (grasp,) in found.items():
-        crossing = int(op[6])
+        crossing = int(op[6])  # UO_IV(c,...)
         assert grasp.point == (crossing, "u") and grasp.cross == (crossing, "l")
         assert (grasp.type, grasp.side, grasp.motion, grasp.sign) == ("b", "front", "across", -1)
         json = grasp.to_json(state.without({crossing}))
@@ -204,15 +194,15 @@ def test_co_iv_grasps_the_upper_dividing_point_and_lays_it_with_the_sign():
 
 def test_co_ii_lays_both_upper_points():
     state = resolve_state("1u+ 2u- 3u+ 3l+ 1l+ 2l-")
-    grasps = co_grasps(state, Setting(("UO_II",)))["uo_ii(1,2)"]
+    grasps = co_grasps(state, Setting(("UO_II",)))["UO_II(1,2)"]
     assert [(g.point, g.cross, g.sign) for g in grasps] == [((1, "u"), (1, "l"), 1), ((2, "u"), (2, "l"), -1)]
 
 
 def test_co_grasp_on_the_fixed_terminal_segment_is_excluded():
     """In 1u+ 1l+, CO_IV(1,right) would grasp D_1^u on the left terminal segment."""
     state = resolve_state("1u+ 1l+")
-    assert co_grasps(state, Setting(("UO_IV",)))["uo_iv(1,right)"]
-    assert co_grasps(state, Setting(("UO_IV",), fixed=("left",)))["uo_iv(1,right)"] == ()
+    assert co_grasps(state, Setting(("UO_IV",)))["UO_IV(1,right)"]
+    assert co_grasps(state, Setting(("UO_IV",), fixed=("left",)))["UO_IV(1,right)"] == ()
 
 
 # ---- Terms and JSON -----------------------------------------------------------------------------

@@ -5,9 +5,9 @@ import json
 
 from knotasp.cli import main
 from knotasp.examples import resolve_state
+from knotasp.grasps import step_grasps
 from knotasp.notation import parse_state
 from knotasp.planner import Problem, solve
-from knotasp.report import step_grasps
 from knotasp.solver import Setting
 
 EMPTY = parse_state("")
