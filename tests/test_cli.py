@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -24,10 +25,13 @@ def test_default_solve_is_fig4_with_111_plans(capsys):
     assert len(plan_lines) == 111 and plan_lines[-1].strip().endswith("-> S11")
 
 
-def test_console_script_on_a_fresh_install():
-    done = subprocess.run([sys.executable, "-m", "knotasp.cli", "solve", "--horizon", "12"],
-                          capture_output=True, text=True, check=True)
+def test_console_script_on_a_fresh_install(tmp_path):
+    script = Path(sys.executable).with_name("knotasp")  # installed next to this Python
+    done = subprocess.run([str(script), "solve", "--horizon", "12"], capture_output=True, text=True,
+                          check=True, cwd=tmp_path)  # away from the source tree
     assert "14 states, 32 transitions, 111 plans" in done.stdout
+    bad = subprocess.run([str(script), "solve", "1u+"], capture_output=True, text=True, cwd=tmp_path)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
 
 
 def test_solve_json_contract(capsys):
