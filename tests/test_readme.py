@@ -1,0 +1,53 @@
+"""Every command in the README runs as written, and shows what the README says it shows."""
+
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+README = Path(__file__).resolve().parent.parent / "README.md"
+BLOCK = re.compile(r"```(\w*)\n(.*?)```", re.S)
+
+
+def blocks() -> list[tuple[str, str, str]]:
+    """(command block, the ```text block right after it or "") for every ```sh block."""
+    found = BLOCK.findall(README.read_text())
+    pairs = []
+    for i, (lang, body) in enumerate(found):
+        if lang == "sh":
+            after = found[i + 1][1] if i + 1 < len(found) and found[i + 1][0] == "text" else ""
+            pairs.append((body, after))
+    return pairs
+
+
+def commands() -> list[tuple[str, str]]:
+    """Each `knotasp ...` command (after any `pip install ... &&`) with the output shown after its block."""
+    found = []
+    for body, after in blocks():
+        for line in body.strip().splitlines():
+            command = line.split("&&")[-1].strip()
+            if command.startswith("knotasp "):
+                found.append((command, after))
+    return found
+
+
+def test_readme_starts_with_the_two_commands():
+    first, second = [body.strip() for body, _ in blocks()[:2]]
+    assert first == "pip install . && knotasp solve --horizon 12"
+    assert second == 'pip install ".[sim,test]" && pytest -q'
+    ci = (README.parent / ".ci" / "run").read_text().strip().splitlines()
+    assert ci[-1] == second  # CI runs exactly the README's test command
+
+
+@pytest.mark.parametrize(("command", "shown"), commands(), ids=[c for c, _ in commands()])
+def test_readme_command(command, shown, tmp_path):
+    script = Path(sys.executable).with_name("knotasp")
+    args = shlex.split(command)
+    done = subprocess.run([str(script), *args[1:]], capture_output=True, text=True, cwd=tmp_path, timeout=1200)
+    assert done.returncode == 0, done.stderr
+    for line in shown.strip().splitlines():
+        if command.split()[1] in ("solve", "graph", "library", "patterns") and line.strip():
+            assert line.strip() in done.stdout, f"README shows {line.strip()!r}"
