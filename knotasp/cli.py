@@ -17,7 +17,7 @@ from knotasp.operations import DEFAULT_OPS, OperationError, parse_ops
 from knotasp.patterns import format_pattern_table, pattern_table
 from knotasp.planner import NoPlan, Problem, solve
 from knotasp.report import to_dot, to_json, to_text
-from knotasp.solver import Setting
+from knotasp.solver import EncodingError, Setting
 
 
 class UsageError(Exception):
@@ -51,6 +51,8 @@ def _planning_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fix-left", action="store_true", help="the left end is clamped")
     p.add_argument("--fix-right", action="store_true", help="the right end is clamped")
     p.add_argument("--one-hand", action="store_true", help="one hand from the front: type-IV operations only")
+    p.add_argument("--encoding", metavar="FILE", action="append", default=[],
+                   help="also load your own ASP rules (a new operation, a constraint); repeatable")
     p.add_argument("--max-states", type=_positive, default=100_000, help="stop exploring beyond this many states")
     p.add_argument("--best", action="store_true",
                    help="one cheapest plan: fewest steps, then fewest changes of grasp side, then fewest Type-A grasps")
@@ -80,7 +82,9 @@ def _problem(args: argparse.Namespace) -> Problem:
     fixed = tuple(end for end, on in (("left", args.fix_left), ("right", args.fix_right)) if on)
     start, goal = resolve_state(args.state), resolve_state(args.goal)
     identity = args.identity or ("labels" if goal.size > start.size else "shape")
-    return Problem(start, goal, Setting(ops, fixed, args.one_hand), identity, args.count,
+    setting = Setting(ops, fixed, args.one_hand, extra=tuple(args.encoding))
+    setting.program()  # read the user's encodings now, so that a bad one is reported first
+    return Problem(start, goal, setting, identity, args.count,
                    args.horizon, args.max_states, best=args.best)
 
 
@@ -137,7 +141,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
-    except (UsageError, NotationError, OperationError, argparse.ArgumentTypeError) as error:
+    except (UsageError, NotationError, OperationError, EncodingError, argparse.ArgumentTypeError) as error:
         print(f"knotasp: error: {error}", file=sys.stderr)
         return 2
     except (NoPlan, GraphTooLarge) as error:

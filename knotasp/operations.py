@@ -41,6 +41,14 @@ DEFAULT_OPS = ("UO_I", "UO_II", "UO_IV")
 ENDS = ("left", "right")
 
 
+def inverse_name(name: str) -> str:
+    """CO_x for UO_x, also for operations a user adds in an extra encoding."""
+    if name in OPERATIONS:
+        return OPERATIONS[name].inverse
+    swap = {"UO_": "CO_", "CO_": "UO_"}
+    return swap[name[:3]] + name[3:] if name[:3] in swap else name
+
+
 class OperationError(ValueError):
     """An operation name that is not registered."""
 
@@ -93,7 +101,7 @@ class Step:
 
     def inverted(self) -> Step:
         """The same instance read backwards (UO_x becomes CO_x)."""
-        return Step(OPERATIONS[self.op].inverse, self.crossings, self.end, self.co_grasps, self.grasps, self.lays)
+        return Step(inverse_name(self.op), self.crossings, self.end, self.co_grasps, self.grasps, self.lays)
 
     def __str__(self) -> str:
         args = [str(c) for c in self.crossings] + ([self.end] if self.end else [])

@@ -11,10 +11,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from contextlib import suppress
 from functools import cache
 from importlib import resources
+from pathlib import Path
 
 import clingo
+import clingo.ast
 
 from knotasp.notation import Passage, State
 from knotasp.operations import OPERATIONS, Step
@@ -35,6 +38,7 @@ class Setting:
     fixed: tuple[str, ...] = ()  # "left", "right"
     one_hand: bool = False
     knotting: bool = False  # steps are searched as UO but executed as their CO inverse
+    extra: tuple[str, ...] = ()  # paths of the user's own encodings (operations, constraints)
 
     def program(self) -> str:
         files = [f for f in TRANSITION if resources.files("knotasp.encodings").joinpath(f).is_file()]
@@ -44,7 +48,29 @@ class Setting:
         if self.one_hand:
             files.append("one_hand.lp")
         facts = "".join(f"fixed({end}).\n" for end in self.fixed) + ("knotting.\n" if self.knotting else "")
-        return "\n".join(encoding_text(f) for f in files) + "\n#program base.\n" + facts
+        texts = [encoding_text(f) for f in files] + [user_encoding(path) for path in self.extra]
+        return "\n".join(texts) + "\n#program base.\n" + facts
+
+
+class EncodingError(ValueError):
+    """A user's encoding that cannot be read or parsed."""
+
+
+@cache
+def user_encoding(path: str) -> str:
+    try:
+        text = Path(path).read_text()
+    except OSError as error:
+        raise EncodingError(f"cannot read encoding {path}: {error.strerror}") from None
+    try:
+        clingo.ast.parse_string(text, lambda _: None, logger=lambda _code, _msg: None)
+    except RuntimeError:
+        messages: list[str] = []
+        with suppress(RuntimeError):
+            clingo.ast.parse_string(text, lambda _: None, logger=lambda _code, msg: messages.append(msg))
+        first = messages[0].strip().splitlines()[0] if messages else "syntax error"
+        raise EncodingError(f"encoding {path}: {first.replace('<string>', path)}") from None
+    return text
 
 
 def state_facts(state: State) -> str:

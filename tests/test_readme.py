@@ -42,8 +42,17 @@ def test_readme_starts_with_the_two_commands():
     assert ci[-1] == second  # CI runs exactly the README's test command
 
 
+def write_readme_files(folder: Path) -> None:
+    """The ```lp blocks, saved under the name their first comment gives (`% name.lp: ...`)."""
+    for lang, body in BLOCK.findall(README.read_text()):
+        if lang == "lp":
+            name = re.match(r"% (\S+\.lp)", body).group(1)
+            (folder / name).write_text(body)
+
+
 @pytest.mark.parametrize(("command", "shown"), commands(), ids=[c for c, _ in commands()])
 def test_readme_command(command, shown, tmp_path):
+    write_readme_files(tmp_path)
     script = Path(sys.executable).with_name("knotasp")
     args = shlex.split(command)
     done = subprocess.run([str(script), *args[1:]], capture_output=True, text=True, cwd=tmp_path, timeout=1200)
