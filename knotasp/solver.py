@@ -10,8 +10,8 @@ the transitions found that way, incrementally over horizons 1..N
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
 from contextlib import suppress
+from dataclasses import dataclass, replace
 from functools import cache
 from importlib import resources
 from pathlib import Path
