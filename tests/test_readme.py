@@ -60,3 +60,11 @@ def test_readme_command(command, shown, tmp_path):
     for line in shown.strip().splitlines():
         if command.split()[1] in ("solve", "graph", "library", "patterns") and line.strip():
             assert line.strip() in done.stdout, f"README shows {line.strip()!r}"
+
+
+def test_readme_python_blocks(capsys):
+    for lang, body in BLOCK.findall(README.read_text()):
+        if lang == "python":
+            exec(compile(body, "README.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert "4 states; 1 plan" in out and "UO_IV [3] right front across" in out
