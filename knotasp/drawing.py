@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import networkx as nx
-from networkx.algorithms.planar_drawing import triangulate_embedding
 import numpy as np
+from networkx.algorithms.planar_drawing import triangulate_embedding
 
 from knotasp.notation import Passage, State
 from knotasp.planar import PlanarMap
@@ -46,7 +46,7 @@ class Drawing:
     points: np.ndarray  # (m, 2) metres, centred on the origin, from E_l to E_r
     crossings: tuple[Crossing, ...]
     radius: float
-    clearance: float  # smallest distance between strands away from crossings
+    clearance: float  # smallest distance between strands away from crossings, or between passages along it
 
     @property
     def arc(self) -> np.ndarray:
@@ -63,18 +63,30 @@ class Drawing:
         return self.heights(1.0) > 0.0
 
     def heights(self, lift: float, width: float | None = None) -> np.ndarray:
-        """Height of each point: a smooth bump of ``lift`` over every upper passage.
-
-        ``width`` (arc length, metres) is the half width of the bump; by default
-        three rope diameters, so the upper strand ramps over the lower one.
-        """
+        """Height of each point: ``lift`` at every upper passage, 0 at every lower one,
+        ramping linearly over ``width`` (arc length, metres; default three rope diameters)
+        or less where passages are closer along the rope, so every crossing keeps its
+        upper strand higher even when crossings crowd."""
         width = width if width is not None else 6.0 * self.radius
-        arc = self.arc
-        z = np.zeros(len(self.points))
-        for crossing in self.crossings:
-            u = np.abs(arc - self.arc_at(crossing.upper_at)) / width
-            z = np.maximum(z, lift * np.where(u < 1.0, 0.5 * (1.0 + np.cos(np.pi * u)), 0.0))
-        return z
+        marks = sorted(
+            [(self.arc_at(c.upper_at), lift) for c in self.crossings]
+            + [(self.arc_at(c.lower_at), 0.0) for c in self.crossings]
+        )
+        arcs, values = [], []
+        for i, (at, value) in enumerate(marks):
+            before = marks[i - 1][0] if i else -np.inf
+            after = marks[i + 1][0] if i + 1 < len(marks) else np.inf
+            if value > 0 and at - width > before:
+                arcs.append(at - width)
+                values.append(0.0)
+            arcs.append(at)
+            values.append(value)
+            if value > 0 and at + width < after:
+                arcs.append(at + width)
+                values.append(0.0)
+        if not arcs:
+            return np.zeros(len(self.points))
+        return np.interp(self.arc, arcs, values, left=0.0, right=0.0)
 
 
 # --- combinatorial drawing -------------------------------------------------------------
@@ -105,7 +117,7 @@ def planar_embedding(state: State) -> nx.PlanarEmbedding:
     emb.add_half_edge("E_l", ("s", 0, 0))
     emb.add_half_edge("E_r", ("s", pmap.segments - 1, 1))
     done: set[object] = set()
-    for dart, successor in pmap.rotation.items():
+    for dart in pmap.rotation:
         centre = _vertex_node(pmap, dart[0] - 1 if dart[1] > 0 else dart[0])
         if centre in done or isinstance(centre, str):
             continue
@@ -151,7 +163,8 @@ def _vertex_edge_gaps(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
     rel = points[:, None, :] - a[None, :, :]
     t = np.clip((rel * ab[None]).sum(axis=2) / ((ab * ab).sum(axis=1)[None] + 1e-12), 0.0, 1.0)
     dist = np.linalg.norm(rel - t[..., None] * ab[None], axis=2)
-    incident = (edges[None, :, 0] == np.arange(len(points))[:, None]) | (edges[None, :, 1] == np.arange(len(points))[:, None])
+    vertex = np.arange(len(points))[:, None]
+    incident = (edges[None, :, 0] == vertex) | (edges[None, :, 1] == vertex)
     return np.where(incident, np.inf, dist)
 
 
@@ -254,34 +267,41 @@ def _cut_corners(points: np.ndarray, nodes: list[object]) -> np.ndarray:
     return np.array(out)
 
 
-def coarse_polyline(state: State) -> np.ndarray:
-    """Straight-line drawing of the walk with our rotation system (a line for the empty state).
+def _rings(emb: nx.PlanarEmbedding, number: dict[object, int], degree: int) -> np.ndarray:
+    """Rows (vertex, its neighbours in embedding order) of every vertex of ``degree``."""
+    rows = [[number[v], *(number[u] for u in emb.neighbors_cw_order(v))] for v in emb.nodes]
+    return np.array([row for row in rows if len(row) == degree + 1])
+
+
+def coarse_polylines(state: State) -> list[np.ndarray]:
+    """Straight-line drawings of the walk with our rotation system (a line for the empty
+    state): the Tutte drawing and its graph-relaxed form, for the orientation that matches.
 
     Which way round networkx's face order runs is not documented, so both
-    orientations of the outer circle are tried and the one drawing the state is kept.
+    orientations of the outer circle are tried and those drawing the state are kept.
     """
     if state.size == 0:
-        return np.array([[0.0, 0.0], [1.0, 0.0]])
+        return [np.array([[0.0, 0.0], [1.0, 0.0]])]
     emb = planar_embedding(state)
     nodes = walk_nodes(state)
     order = list(emb.nodes)
     number = {node: i for i, node in enumerate(order)}
     edges = np.array([(number[u], number[v]) for u, v in emb.to_undirected().edges])
-    rings = [
-        np.array([[number[v]] + [number[u] for u in emb.neighbors_cw_order(v)] for v in order if emb.degree(v) == 2 * d])
-        for d in (2, 4)
-    ]
+    rings = [_rings(emb, number, degree) for degree in (2, 4)]
     walk = [number[node] for node in nodes]
+    found = []
     for mirror in (False, True):
         tutte = tutte_positions(emb, mirror)
         pos = np.array([tutte[node] for node in order])
         # The graph relaxation has a blind spot (it can let a strand graze a crossing);
-        # the plain Tutte drawing is the fallback, correct by Floater's theorem.
+        # the plain Tutte drawing, correct by Floater's theorem, is the other start.
         for points in (relax_graph(pos, edges, rings)[walk], pos[walk]):
             points = _cut_corners(points, nodes)
             if curve_matches(points, state) is not None:
-                return points
-    raise DrawingError(f"no straight-line drawing of {state.ascii()} found (is it realizable?)")
+                found.append(points)
+    if not found:
+        raise DrawingError(f"no straight-line drawing of {state.ascii()} found (is it realizable?)")
+    return found
 
 
 def densify(points: np.ndarray, per_segment: int) -> np.ndarray:
@@ -318,11 +338,12 @@ def _upper_first(state: State, hits: list[tuple[float, float, float]]) -> list[b
 
 
 def fast_intersections(points: np.ndarray) -> list[tuple[float, float, float]]:
-    """Same result as ``random_states.self_intersections``, all segment pairs at once."""
+    """``random_states.self_intersections`` for all segment pairs at once (scale-free)."""
     a, d = points[:-1], np.diff(points, axis=0)
     i, j = np.triu_indices(len(a), k=2)
     denom = d[i, 0] * d[j, 1] - d[i, 1] * d[j, 0]
-    ok = np.abs(denom) > 1e-12
+    # Relative, not absolute, parallelism test: the first drawings have tiny segments.
+    ok = np.abs(denom) > 1e-9 * np.linalg.norm(d[i], axis=1) * np.linalg.norm(d[j], axis=1)
     safe = np.where(ok, denom, 1.0)
     w = a[j] - a[i]
     s = (w[:, 0] * d[j, 1] - w[:, 1] * d[j, 0]) / safe
@@ -374,12 +395,29 @@ def resample(points: np.ndarray, count: int) -> np.ndarray:
     """``count`` points evenly spaced by arc length along the polyline."""
     arc = arc_length(points)
     targets = np.linspace(0.0, arc[-1], count)
-    return np.column_stack([np.interp(targets, arc, points[:, 0]), np.interp(targets, arc, points[:, 1])])
+    return np.column_stack([np.interp(targets, arc, column) for column in points.T])
 
 
 def _to_length(points: np.ndarray, length: float) -> np.ndarray:
     centred = points - points.mean(axis=0)
     return centred * (length / arc_length(points)[-1])
+
+
+def _nearest_other(arcs: np.ndarray, at: float) -> float:
+    gaps = np.abs(arcs - at)
+    gaps = gaps[gaps > 1e-12]
+    return float(gaps.min()) if len(gaps) else np.inf
+
+
+def passage_gap(passages: np.ndarray) -> float:
+    """Smallest arc length between two passages (of any crossings) along the rope, and the
+    smallest loop radius (loop arc / 2 pi) between the two passages of one crossing: passages
+    closer than a diameter cannot be lifted apart, and a kink needs an open loop to hold."""
+    every = np.sort(passages.ravel())
+    if len(every) < 2:
+        return np.inf
+    loops = np.abs(passages[:, 0] - passages[:, 1]) / (2.0 * np.pi)
+    return float(min(np.diff(every).min(), loops.min()))
 
 
 @dataclass(frozen=True)
@@ -422,9 +460,12 @@ class Relaxer:
         chord = np.linalg.norm(frame.points[:, None, :] - frame.points[None, :, :], axis=2)
         folded = (arc > 0.5 * self.clearance) & (chord < 0.5 * arc)
         pairs = (arc > 1.6 * self.clearance) | folded
+        every = frame.passages.ravel()
         for upper, lower in frame.passages:
-            a = np.abs(frame.arc - upper) < window
-            b = np.abs(frame.arc - lower) < window
+            # Windows shrink where passages crowd, so a small bigon between two crossings
+            # still repels its sides and the two crossings do not merge.
+            a = np.abs(frame.arc - upper) < min(window, 0.45 * _nearest_other(every, upper))
+            b = np.abs(frame.arc - lower) < min(window, 0.45 * _nearest_other(every, lower))
             pairs &= ~(np.outer(a, b) | np.outer(b, a))
         return pairs
 
@@ -462,6 +503,22 @@ class Relaxer:
             force[loop] += np.clip((want - radius) / want, 0.0, 1.0) * out / radius
         return force
 
+    def tails(self, frame: Frame) -> np.ndarray:
+        """Pull each end outward along the rope while its tail (rope between the end and
+        the nearest crossing) is shorter than 3 clearances: a short tail slips off its
+        crossing when the real rope settles."""
+        force = np.zeros_like(frame.points)
+        if not len(frame.passages):
+            return force
+        want = 3.0 * self.clearance
+        for tail, end, inner in ((frame.passages.min(), 0, 3), (frame.arc[-1] - frame.passages.max(), -1, -4)):
+            if tail >= want:
+                continue
+            out = frame.points[end] - frame.points[inner]
+            points = frame.arc <= tail if end == 0 else frame.arc >= frame.arc[-1] - tail
+            force[points] += (want - tail) / want * out / (np.linalg.norm(out) + 1e-12)
+        return force
+
     def forces(self, frame: Frame) -> np.ndarray:
         points = frame.points
         spacing = frame.arc[-1] / (len(points) - 1)
@@ -469,7 +526,8 @@ class Relaxer:
         smooth[1:-1] = points[:-2] + points[2:] - 2.0 * points[1:-1]
         # A weak pull to the centre keeps the rope compact on the table.
         pull = -(points - points.mean(axis=0)) / self.length
-        return self.repulsion(frame) + 2.0 * smooth / spacing + 0.05 * pull + 5.0 * self.inflation(frame)
+        shape = 5.0 * self.inflation(frame) + 3.0 * self.tails(frame)
+        return self.repulsion(frame) + 2.0 * smooth / spacing + 0.3 * pull + shape
 
     def step(self, frame: Frame, size: float) -> np.ndarray:
         force = self.forces(frame)
@@ -494,6 +552,9 @@ class Relaxer:
                     break
                 continue
             frame, size = self.frame(trial, upper_first), min(size * 1.1, 0.3 * spacing)
+            if iteration % 20 == 19:
+                # Even spacing now and then lets rope slide through crossings into growing loops.
+                frame = self.evened(frame, len(frame.points))
             clear = self.clearance_of(frame)
             if clear > 1.02 * best:
                 best, since = clear, iteration
@@ -506,6 +567,12 @@ class Relaxer:
         even = _to_length(resample(frame.points, count), self.length)
         upper_first = curve_matches(even, self.state)
         return frame if upper_first is None else self.frame(even, upper_first)
+
+
+def rope_length_for(crossings: int) -> float:
+    """Rope length (m) that gives a state with ``crossings`` crossings room for open loops
+    and well separated crossings: 0.8 m up to 8 crossings, 0.13 m per crossing beyond."""
+    return 0.8 if crossings <= 8 else 0.13 * crossings
 
 
 def draw_curve(
@@ -526,15 +593,30 @@ def draw_curve(
     clearance = clearance if clearance is not None else 3.0 * diameter
     count = int(round(length / (spacing or diameter))) + 1
     per_segment = max(6, count // (len(state) + 1))
-    relaxer = Relaxer(state, length, clearance)
-    frame, clear = relaxer.run(_to_length(densify(coarse_polyline(state), per_segment), length))
-    frame = relaxer.evened(frame, count)
-    clear = relaxer.clearance_of(frame)
-    if curve_matches(frame.points, state, exact=True) is None or clear < diameter:
+    best: tuple[float, Frame] | None = None
+    # Relaxation can stall in a poor local arrangement: restart from the other straight-line
+    # drawings and with a smaller clearance target before giving up.
+    starts = coarse_polylines(state)
+    attempts = [(target, start, density) for target in (1.0, 0.6, 0.4) for density in (1.0, 1.5) for start in starts]
+    for scale, start, density in attempts:
+        relaxer = Relaxer(state, length, scale * clearance)
+        points = _to_length(densify(start, int(per_segment * density)), length)
+        if curve_matches(points, state) is None:
+            continue
+        frame, _ = relaxer.run(points)
+        frame = relaxer.evened(frame, count)
+        clear = min(Relaxer(state, length, clearance).clearance_of(frame), passage_gap(frame.passages))
+        if curve_matches(frame.points, state, exact=True) is not None and (best is None or clear > best[0]):
+            best = (clear, frame)
+        if best is not None and best[0] >= diameter:
+            break
+    if best is None or best[0] < diameter:
+        got = f"best {best[0] * 1000:.1f} mm" if best else "no drawing"
         raise DrawingError(
             f"no drawing of {state.ascii()} keeps a rope of {length} m and radius {radius} m "
-            f"{diameter * 1000:.1f} mm clear of itself (best {clear * 1000:.1f} mm); use a longer rope"
+            f"{diameter * 1000:.1f} mm clear of itself and its crossings that far apart ({got}); use a longer rope"
         )
+    clear, frame = best
     return Drawing(state, frame.points, frame.crossings, radius, clear)
 
 
@@ -556,15 +638,18 @@ def draw_png(state: State, path: str | Path, title: str | None = None, drawing: 
     ax.plot(points[:, 0], points[:, 1], **rope, zorder=1)
     for crossing in drawing.crossings:
         # The upper strand near the crossing, drawn again over a white halo: the gap.
-        centre = drawing.arc_at(crossing.upper_at) * 1000.0
-        near = np.abs(arc - centre) < 12.0
+        near = np.abs(arc - drawing.arc_at(crossing.upper_at) * 1000.0) < 12.0
         ax.plot(points[near, 0], points[near, 1], color="white", linewidth=15, solid_capstyle="butt", zorder=2)
         ax.plot(points[near, 0], points[near, 1], **rope, zorder=3)
-        x, y = crossing.position * 1000.0
         sign = "+" if crossing.sign > 0 else "-"
         ax.annotate(
-            f"$C_{{{crossing.label}}}^{{{sign}}}$", (x, y), xytext=(9, 9), textcoords="offset points",
-            fontsize=13, zorder=4, bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8},
+            f"$C_{{{crossing.label}}}^{{{sign}}}$",
+            crossing.position * 1000.0,
+            xytext=(9, 9),
+            textcoords="offset points",
+            fontsize=13,
+            zorder=4,
+            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8},
         )
     for name, end in (("$E_l$", points[0]), ("$E_r$", points[-1])):
         ax.plot(*end, "o", color="black", markersize=6, zorder=4)

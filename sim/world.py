@@ -10,14 +10,14 @@ issue) are added as extra ``<worldbody>`` / ``<actuator>`` snippets given to
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # no screen on these machines
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from knotasp.drawing import Drawing, resample  # noqa: E402
+from knotasp.drawing import Drawing, resample, rope_length_for  # noqa: E402
 
 ROPE = "rope"
 CAMERA = "top"
@@ -31,17 +31,32 @@ class WorldParams:
     length: float = 0.8  # rope length, m
     radius: float = 0.003  # rope radius, m
     vertices: int = 81  # rope points (edges of 1 cm keep small loops round)
-    young: float = 2e5  # Pa; about 2e5 keeps crossings, 2e6 springs back
+    young: float = 2e4  # Pa; soft (a cord): 2e5 springs back ~1 cm in 2 s and blurs crossings, 2e6 undoes them
     poisson: float = 0.3
-    damping: float = 0.02  # elasticity damping, s
+    drag: float = 0.002  # N s/m on every vertex joint: settles the rope (elasticity damping
+    #                      is refused with a mocap clamp by MuJoCo 4)
     mass: float = 0.04  # kg, whole rope
     friction: float = 0.9
     timestep: float = 0.004  # s; the discrete integrator is stable here and fast
     table_half: float = 0.4  # m, half side of the square table top
     camera_height: float = 0.8  # m above the table top
-    camera_fovy: float = 45.0  # degrees
-    image_size: int = 640  # square images, pixels
+    camera_fovy: float = 42.0  # degrees: the view spans 0.61 m of table
+    image_size: int = 800  # square images, pixels (0.77 mm each on the table)
     lift: float | None = None  # height of an upper strand at a crossing when laid (default 2.2 radii)
+
+
+def sized_for(crossings: int, base: WorldParams | None = None) -> WorldParams:
+    """World parameters with enough rope for ``crossings`` crossings.
+
+    Up to 8 crossings the default 0.8 m rope. Beyond, the rope of
+    :func:`knotasp.drawing.rope_length_for` (the bowknot's 11 crossings get 1.43 m) on
+    1.4 cm edges, so the vertex count, hence the stepping cost, grows less than the rope.
+    """
+    base = base or WorldParams()
+    if crossings <= 8:
+        return base
+    length = rope_length_for(crossings)
+    return replace(base, length=length, vertices=int(round(length / 0.014)) + 1)
 
 
 @dataclass(frozen=True)
@@ -60,8 +75,9 @@ class Camera:
 
     def to_table(self, u: np.ndarray, v: np.ndarray, depth: np.ndarray) -> np.ndarray:
         """World coordinates (..., 3) of pixel column ``u``, row ``v`` at metric ``depth``."""
-        x = (np.asarray(u, dtype=float) + 0.5 - self.width / 2.0) / self.focal * depth
-        y = -(np.asarray(v, dtype=float) + 0.5 - self.height / 2.0) / self.focal * depth
+        u, v, depth = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(v, dtype=float), depth)
+        x = (u + 0.5 - self.width / 2.0) / self.focal * depth
+        y = -(v + 0.5 - self.height / 2.0) / self.focal * depth
         return np.stack([self.position[0] + x, self.position[1] + y, self.position[2] - depth], axis=-1)
 
     def to_pixel(self, xy: np.ndarray, z: float = 0.0) -> np.ndarray:
@@ -83,12 +99,12 @@ def rope_xml(p: WorldParams) -> str:
     clamp = " ".join(map(str, CLAMP_RGBA))
     return f"""
     <body name="{CLAMP}" mocap="true" pos="0 0 {p.radius}">
-      <geom name="clamp_block" type="box" size="{1.2 * spacing} {2.5 * p.radius} {1.8 * p.radius}"
-            pos="{0.6 * spacing} 0 {0.8 * p.radius}" rgba="{clamp}" contype="0" conaffinity="0"/>
+      <geom name="clamp_block" type="box" size="{0.6 * spacing} {1.7 * p.radius} {1.8 * p.radius}"
+            pos="{0.25 * spacing} 0 {0.8 * p.radius}" rgba="{clamp}" contype="0" conaffinity="0"/>
       <flexcomp name="{ROPE}" type="grid" dim="1" count="{p.vertices} 1 1" spacing="{spacing} 0.1 0.1"
                 pos="{p.length / 2} 0 0" radius="{p.radius}" rgba="{rgba}" mass="{p.mass}">
         <edge equality="true"/>
-        <elasticity young="{p.young}" poisson="{p.poisson}" damping="{p.damping}"/>
+        <elasticity young="{p.young}" poisson="{p.poisson}"/>
         <contact selfcollide="auto" condim="3" friction="{p.friction}"/>
         <pin id="0 1"/>
       </flexcomp>
@@ -133,23 +149,22 @@ class RopeWorld:
         self._nvert = self.model.flex_vertnum[flex]
         self._slides = self._vertex_joints()
         mujoco.mj_forward(self.model, self.data)
-        self._rest = self.vertices().copy()  # straight rope at qpos0
 
-    def _vertex_joints(self) -> dict[int, int]:
-        """qpos address of the first slide joint of every free rope vertex body ``rope_<i>``."""
+    def _vertex_joints(self) -> dict[int, tuple[int, np.ndarray]]:
+        """For every free rope vertex body ``rope_<i>``: qpos address of its slide joints and
+        its rest position in the clamp frame (flexcomp vertex bodies are children of the clamp)."""
         found = {}
         for i in range(self.params.vertices):
             body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f"{ROPE}_{i}")
             if body >= 0:
-                found[i] = self.model.jnt_qposadr[self.model.body_jntadr[body]]
+                found[i] = (int(self.model.jnt_qposadr[self.model.body_jntadr[body]]), self.model.body_pos[body].copy())
         return found
 
     @property
     def camera(self) -> Camera:
         cam = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA)
-        return Camera(
-            self.data.cam_xpos[cam].copy(), float(self.model.cam_fovy[cam]), self.params.image_size, self.params.image_size
-        )
+        size = self.params.image_size
+        return Camera(self.data.cam_xpos[cam].copy(), float(self.model.cam_fovy[cam]), size, size)
 
     def vertices(self) -> np.ndarray:
         """Ground truth rope vertex positions (n, 3), E_l first. Not for the eye."""
@@ -160,20 +175,21 @@ class RopeWorld:
         p = self.params
         mujoco.mj_resetData(self.model, self.data)
         lift = p.lift if p.lift is not None else 2.2 * p.radius
-        curve = np.column_stack([drawing.points, drawing.heights(lift, width=max(6 * p.radius, 2.5 * p.length / (p.vertices - 1)))])
-        target = resample(curve, p.vertices)
+        # Ramps span at least 2.5 rope edges, so the lift shows at the vertices.
+        ramp = max(6 * p.radius, 2.5 * p.length / (p.vertices - 1))
+        curve = np.column_stack([drawing.points, drawing.heights(lift, width=ramp)])
+        target = chord_walk(curve, p.vertices, p.length / (p.vertices - 1))
         target[:, 2] += p.radius
         self.data.mocap_pos[0] = target[0]
-        self.data.mocap_quat[0] = _quat_x_to(target[1] - target[0])
-        for i, adr in self._slides.items():
-            self.data.qpos[adr : adr + 3] = target[i] - self._rest_local(i)
+        self.data.mocap_quat[0] = quat = _quat_x_to(target[1] - target[0])
+        turn = np.zeros(9)
+        mujoco.mju_quat2Mat(turn, quat)
+        local = (target - target[0]) @ turn.reshape(3, 3)  # world -> clamp frame
+        for i, (adr, rest) in self._slides.items():
+            self.data.qpos[adr : adr + 3] = local[i] - rest
         mujoco.mj_forward(self.model, self.data)
         if settle > 0:
             self.settle(settle)
-
-    def _rest_local(self, i: int) -> np.ndarray:
-        """Position of vertex ``i`` at qpos0 with the clamp back at its default pose."""
-        return self._rest[i]
 
     def settle(self, seconds: float) -> float:
         """Step for ``seconds`` of simulated time; returns the real-time factor achieved."""
@@ -201,6 +217,34 @@ class RopeWorld:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def chord_walk(curve: np.ndarray, count: int, edge: float) -> np.ndarray:
+    """``count`` points along ``curve``, each exactly ``edge`` (straight line) from the last.
+
+    Equal arc steps would give shorter chords on bends; the rope's length constraints
+    would then snap them back at the first step, violently on tight loops. Past the end
+    of the curve the rope goes on straight.
+    """
+    dense = resample(curve, max(20 * count, len(curve)))
+    points = [dense[0]]
+    k = 0
+    for _ in range(count - 1):
+        far = np.linalg.norm(dense[k:] - points[-1], axis=1) >= edge
+        hit = int(np.argmax(far)) + k if far.any() else None
+        if hit is None:
+            direction = dense[-1] - dense[-2]
+            points.append(points[-1] + edge * direction / np.linalg.norm(direction))
+            continue
+        # Refine between the last point inside and the first outside the sphere.
+        a, b = dense[hit - 1], dense[hit]
+        lo, hi = 0.0, 1.0
+        for _ in range(30):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if np.linalg.norm(a + mid * (b - a) - points[-1]) < edge else (lo, mid)
+        points.append(a + hi * (b - a))
+        k = hit
+    return np.array(points)
 
 
 def _quat_x_to(direction: np.ndarray) -> np.ndarray:

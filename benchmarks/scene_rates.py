@@ -1,0 +1,93 @@
+"""How often the world holds a laid state and the eye reads it right.
+
+    MUJOCO_GL=egl python benchmarks/scene_rates.py [--random 50] [--seed 0] [--settle 2.0]
+
+Runs the paper's states (fig1, overhand, fig7, bowknot) and seeded random states
+with 1..8 crossings; prints per-state lines and the rates: held (true ==
+requested), eye right (perceived == true), ambiguous count, time per perception
+frame (render + perceive) and the real-time factor of stepping.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from knotasp.sim.eye import perceive
+from knotasp.sim.truth import true_state
+from knotasp.sim.world import RopeWorld, sized_for
+
+from knotasp.drawing import DrawingError, draw_curve
+from knotasp.examples import resolve_state
+from knotasp.notation import State
+from knotasp.random_states import random_curve_state
+
+PAPER = ("fig1", "overhand", "fig7", "bowknot")
+
+
+def run_one(name: str, state: State, settle: float) -> dict:
+    params = sized_for(state.size)
+    try:
+        drawing = draw_curve(state, length=params.length, radius=params.radius)
+    except DrawingError as why:
+        return {"name": name, "held": False, "right": False, "ambiguous": [str(why)], "frame": 0.0, "rt": 0.0}
+    world = RopeWorld(params)
+    world.lay(drawing)
+    rt = world.settle(settle)
+    start = time.perf_counter()
+    rgb, depth = world.render()
+    seen = perceive(rgb, depth, world.camera)
+    frame = time.perf_counter() - start
+    truth = true_state(world.vertices())
+    world.close()
+    return {
+        "name": name,
+        "held": truth == state.relabelled(),
+        "right": seen.state == truth,
+        "ambiguous": seen.ambiguous,
+        "frame": frame,
+        "rt": rt,
+        "requested": state.relabelled().ascii(),
+        "true": truth.ascii(),
+        "perceived": seen.state.ascii() if seen.state else None,
+    }
+
+
+def summary(label: str, rows: list[dict]) -> str:
+    n = len(rows)
+    held = sum(r["held"] for r in rows)
+    right = sum(r["right"] for r in rows)
+    amb = sum(bool(r["ambiguous"]) for r in rows)
+    frame = np.mean([r["frame"] for r in rows if r["frame"] > 0])
+    rt = np.mean([r["rt"] for r in rows if r["rt"] > 0])
+    return (
+        f"{label}: held {held}/{n} ({100 * held / n:.0f}%), eye right {right}/{n} ({100 * right / n:.0f}%), "
+        f"ambiguous {amb}, {frame * 1000:.0f} ms per perception frame, real-time factor {rt:.1f}"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--random", type=int, default=50)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--settle", type=float, default=2.0)
+    args = parser.parse_args()
+    paper = [run_one(name, resolve_state(name), args.settle) for name in PAPER]
+    rng = np.random.default_rng(args.seed)
+    randoms = []
+    for k in range(args.random):
+        n = 1 + k % 8
+        randoms.append(run_one(f"random{k}({n})", random_curve_state(n, rng).state, args.settle))
+    for r in paper + randoms:
+        flag = "ok " if r["held"] and r["right"] else "BAD"
+        print(f"{flag} {r['name']:>14}: held={r['held']} eye={r['right']} rt={r['rt']:.1f} {r['ambiguous'] or ''}")
+        if not (r["held"] and r["right"]):
+            for key in ("requested", "true", "perceived"):
+                print(f"      {key:<10} {r.get(key)}")
+    print(summary("paper states", paper))
+    print(summary("random states", randoms))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,450 @@
+"""The eye: the crossing state of the rope from the top camera's RGB and depth images only.
+
+Pipeline: colour threshold (OpenCV, HSV) -> rope mask -> skeleton (scikit-image)
+-> skeleton graph (ends, junctions, strands between them) -> trace from the left
+end through every junction straight on -> at each crossing, the strand whose
+surface is higher next to the crossing (depth image) is upper, and the sign is
+read from the traced directions.
+
+The left end E_l is known physically: it is held by the blue clamp (a marked
+fixture, see ``sim.world``); the skeleton end nearest the blue blob is E_l.
+
+The eye never guesses: whenever a step is not clear-cut it returns no state and
+says what and where (see :class:`Perception`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+from knotasp.sim.world import Camera
+from skimage.morphology import skeletonize
+
+from knotasp.notation import Passage, State
+
+# HSV ranges (OpenCV: hue 0..180) of the rope (orange) and the clamp marker (blue).
+ROPE_HSV = ((0, 120, 60), (22, 255, 255))
+CLAMP_HSV = ((100, 120, 60), (130, 255, 255))
+MIN_HEIGHT_GAP = 0.0015  # m: upper and lower strands closer than this are not told apart
+
+
+@dataclass(frozen=True)
+class SeenCrossing:
+    position: np.ndarray  # (2,) table coordinates, m
+    pixel: np.ndarray  # (2,) column, row
+    label: int  # relabelled, in order of first appearance
+    sign: int
+
+
+@dataclass(frozen=True)
+class Perception:
+    state: State | None
+    ambiguous: list[str] = field(default_factory=list)
+    crossings: tuple[SeenCrossing, ...] = ()
+
+
+class Ambiguous(Exception):
+    """A step of the pipeline that cannot be decided from the images."""
+
+
+# --- masks and skeleton ------------------------------------------------------------------
+
+
+def colour_mask(rgb: np.ndarray, hsv_range: tuple[tuple[int, int, int], tuple[int, int, int]]) -> np.ndarray:
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    mask = cv2.inRange(hsv, np.array(hsv_range[0]), np.array(hsv_range[1]))
+    # Close pinholes (specular spots) so the skeleton has no small cycles.
+    return cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8)) > 0
+
+
+_RING = [(-1, -1), (-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1)]
+
+
+# --- skeleton graph ----------------------------------------------------------------------
+
+
+@dataclass
+class Junction:
+    centre: np.ndarray  # (row, col)
+    region: np.ndarray  # bool mask of the pixels taken as this junction
+
+
+@dataclass
+class Strand:
+    """A skeleton path between two junctions or ends; ``ends[i]`` is a junction index or None (rope end)."""
+
+    path: np.ndarray  # (k, 2) ordered (row, col)
+    ends: tuple[int | None, int | None]
+
+
+@dataclass
+class SkeletonGraph:
+    junctions: list[Junction]
+    strands: list[Strand]
+
+    def ports(self, junction: int) -> list[tuple[int, int]]:
+        """(strand, side) pairs that meet ``junction``; side 0 is the start of the path."""
+        return [(k, side) for k, s in enumerate(self.strands) for side in (0, 1) if s.ends[side] == junction]
+
+    def leaving(self, port: tuple[int, int]) -> np.ndarray:
+        """Path pixels of the port's strand, starting at the port."""
+        path = self.strands[port[0]].path
+        return path if port[1] == 0 else path[::-1]
+
+    def other_side(self, port: tuple[int, int]) -> tuple[int, int]:
+        return port[0], 1 - port[1]
+
+
+def skeleton_graph(skeleton: np.ndarray, merge: float) -> SkeletonGraph:
+    """Junctions: skeleton pixels with crossing number >= 3, grown by ``merge`` px so that
+    the two branch points of one X are one junction. Strands: what is left, each a path."""
+    # Branch pixels: three or more skeleton neighbours. Staircase corners also qualify;
+    # they become junctions with two branches, which ``prune`` dissolves again.
+    count_kernel = np.ones((3, 3), np.float32)
+    count_kernel[1, 1] = 0.0
+    neighbours = cv2.filter2D(skeleton.astype(np.float32), -1, count_kernel, borderType=cv2.BORDER_CONSTANT)
+    branch = (skeleton & (neighbours >= 3)).astype(np.uint8)
+    size = 2 * int(np.ceil(merge)) + 1
+    grown = cv2.dilate(branch, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))) > 0
+    count, labels = cv2.connectedComponents(grown.astype(np.uint8), connectivity=8)
+    junctions = []
+    for j in range(1, count):
+        region = labels == j
+        junctions.append(Junction(np.argwhere(region & (branch > 0)).mean(axis=0), region))
+    rest = skeleton & ~grown
+    count, pieces = cv2.connectedComponents(rest.astype(np.uint8), connectivity=8)
+    strands = []
+    for k in range(1, count):
+        path = _order_path(np.argwhere(pieces == k))
+        if path is None:
+            raise Ambiguous(f"closed loop of rope without a junction near pixel {np.argwhere(pieces == k)[0][::-1]}")
+        strands.append(Strand(path, _strand_ends(labels, path)))
+    return SkeletonGraph(junctions, strands)
+
+
+def _strand_ends(labels: np.ndarray, path: np.ndarray) -> tuple[int | None, int | None]:
+    """The junctions next to the first and the last pixel of ``path`` (None: a rope end).
+
+    A path of a pixel or two between two junctions touches both at each extremity;
+    then the two ends get the two different junctions."""
+
+    def near(pixel: np.ndarray) -> list[int]:
+        r, c = pixel
+        window = labels[max(r - 1, 0) : r + 2, max(c - 1, 0) : c + 2]
+        return sorted(int(v) - 1 for v in np.unique(window) if v > 0)
+
+    first, last = near(path[0]), near(path[-1])
+    start = first[0] if first else None
+    rest = [j for j in last if j != start] or last
+    return start, (rest[0] if rest else None)
+
+
+def _order_path(pixels: np.ndarray) -> np.ndarray | None:
+    """Order the pixels of a thin open curve from one extremity to the other (None if closed)."""
+    index = {tuple(p): i for i, p in enumerate(pixels)}
+    neighbours = [[index[q] for q in _around(p) if q in index] for p in pixels]
+    starts = [i for i, n in enumerate(neighbours) if len(n) <= 1]
+    if not starts:
+        return None
+    order, seen = [starts[0]], {starts[0]}
+    while True:
+        ahead = [j for j in neighbours[order[-1]] if j not in seen]
+        if not ahead:
+            break
+        # Prefer the 4-neighbour: staircases are walked pixel by pixel.
+        nxt = min(ahead, key=lambda j: np.abs(pixels[j] - pixels[order[-1]]).sum())
+        order.append(nxt)
+        seen.add(nxt)
+    return pixels[order]
+
+
+def _around(p: np.ndarray) -> list[tuple[int, int]]:
+    return [(p[0] + dy, p[1] + dx) for dy, dx in _RING]
+
+
+# --- tracing -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Passage2D:
+    junction: int
+    entry: tuple[int, int]  # port the trace arrives by
+    exit: tuple[int, int]  # port it leaves by
+
+
+def _pixel_xy(rows_cols: np.ndarray) -> np.ndarray:
+    """Image (row, col) to a right-handed (x right, y up) frame, in pixels."""
+    return np.stack([rows_cols[..., 1], -rows_cols[..., 0]], axis=-1).astype(float)
+
+
+def port_direction(graph: SkeletonGraph, port: tuple[int, int], reach: float) -> np.ndarray:
+    """Unit vector (x right, y up) pointing away from the junction along the port's strand,
+    measured over the strand's first ``reach`` px (not from the junction centre, which for
+    a shallow crossing lies far from where the branches part)."""
+    path = graph.leaving(port)
+    step = np.hypot(*np.diff(path, axis=0).T) if len(path) > 1 else np.zeros(0)
+    arc = np.concatenate([[0.0], np.cumsum(step)])
+    tip = path[min(int(np.searchsorted(arc, reach)), len(path) - 1)]
+    v = _pixel_xy(tip - path[0])
+    if np.linalg.norm(v) < 1e-9:  # a one-pixel strand: fall back to the junction centre
+        v = _pixel_xy(path[0] - graph.junctions[graph.strands[port[0]].ends[port[1]]].centre)
+    return v / (np.linalg.norm(v) + 1e-12)
+
+
+def pair_ports(graph: SkeletonGraph, junction: int, reach: float, where: str) -> dict[tuple[int, int], tuple[int, int]]:
+    """Split the four ports of a crossing into the two straightest through-going strands."""
+    ports = graph.ports(junction)
+    if len(ports) != 4:
+        raise Ambiguous(f"skeleton junction {where} has {len(ports)} branches, not the 4 of a crossing")
+    dirs = {p: port_direction(graph, p, reach) for p in ports}
+    first = ports[0]
+    options = []
+    for partner in ports[1:]:
+        rest = [p for p in ports[1:] if p != partner]
+        bend = float(dirs[first] @ dirs[partner]) + float(dirs[rest[0]] @ dirs[rest[1]])
+        options.append((bend, ((first, partner), (rest[0], rest[1]))))
+    options.sort(key=lambda o: o[0])
+    (bend, pairs), (runner_up, _) = options[0], options[1]
+    if bend > -1.0:
+        raise Ambiguous(f"crossing {where}: the strands bend more than 60 degrees in it")
+    if runner_up - bend < 0.25:
+        raise Ambiguous(f"crossing {where}: too shallow to tell which branch continues which")
+    table = {}
+    for a, b in pairs:
+        table[a], table[b] = b, a
+    return table
+
+
+def trace(graph: SkeletonGraph, start: int, pairing: dict[int, dict]) -> list[Passage2D]:
+    """Walk from the strand ``start`` (whose side 0 or 1 is a rope end) to the other rope end."""
+    side = 0 if graph.strands[start].ends[0] is None else 1
+    port = (start, side)
+    passages: list[Passage2D] = []
+    used = {start}
+    while True:
+        arrive = graph.other_side(port)
+        junction = graph.strands[arrive[0]].ends[arrive[1]]
+        if junction is None:
+            break
+        leave = pairing[junction][arrive]
+        passages.append(Passage2D(junction, arrive, leave))
+        port = leave
+        used.add(leave[0])
+        if len(passages) > 2 * len(graph.junctions):
+            raise Ambiguous("the trace from E_l runs in a circle")
+    if len(used) != len(graph.strands):
+        raise Ambiguous(f"the trace from E_l covers {len(used)} of {len(graph.strands)} pieces of rope")
+    return passages
+
+
+def _bridge(strands: list[Strand], junctions: list[Junction], bridge: float) -> bool:
+    """A shallow crossing skeletonises as two branch points joined by a short bridge:
+    merge two three-branch junctions joined by a strand shorter than ``bridge`` px."""
+    degree = np.zeros(len(junctions), dtype=int)
+    for st in strands:
+        for end in st.ends:
+            if end is not None:
+                degree[end] += 1
+    for k, st in enumerate(strands):
+        a, b = st.ends
+        if a is None or b is None or a == b or degree[a] != 3 or degree[b] != 3 or len(st.path) >= bridge:
+            continue
+        junctions[a] = Junction(st.path[len(st.path) // 2].astype(float), junctions[a].region | junctions[b].region)
+        del strands[k]
+        for i, other in enumerate(strands):
+            strands[i] = Strand(other.path, tuple(a if e == b else e for e in other.ends))
+        return True
+    return False
+
+
+def prune(graph: SkeletonGraph, spur: float, bridge: float) -> SkeletonGraph:
+    """Drop skeleton spurs (short strands from a junction to nowhere), dissolve the
+    junctions left with two branches and turn those left with one into rope ends,
+    until nothing changes."""
+    strands, junctions = list(graph.strands), list(graph.junctions)
+    changed = True
+    while changed:
+        changed = _bridge(strands, junctions, bridge)
+        for k, s in enumerate(strands):
+            loose = [side for side in (0, 1) if s.ends[side] is None]
+            if len(loose) == 1 and s.ends[1 - loose[0]] is not None and len(s.path) < spur:
+                del strands[k]
+                changed = True
+                break
+        if changed:
+            continue
+        for j in range(len(graph.junctions)):
+            ports = [(k, side) for k, s in enumerate(strands) for side in (0, 1) if s.ends[side] == j]
+            if len(ports) == 2 and ports[0][0] != ports[1][0]:
+                strands = _join(strands, ports)
+                changed = True
+                break
+            if len(ports) == 1:  # a forked rope end, its prongs pruned: a loose end again
+                k, side = ports[0]
+                ends = list(strands[k].ends)
+                ends[side] = None
+                strands[k] = Strand(strands[k].path, (ends[0], ends[1]))
+                changed = True
+                break
+    return SkeletonGraph(junctions, strands)
+
+
+def _join(strands: list[Strand], ports: list[tuple[int, int]]) -> list[Strand]:
+    (ka, sa), (kb, sb) = ports
+    a, b = strands[ka], strands[kb]
+    path_a = a.path if sa == 1 else a.path[::-1]  # ends at the junction
+    path_b = b.path if sb == 0 else b.path[::-1]  # starts at the junction
+    joined = Strand(np.vstack([path_a, path_b]), (a.ends[1 - sa], b.ends[1 - sb]))
+    return [s for i, s in enumerate(strands) if i not in (ka, kb)] + [joined]
+
+
+# --- reading the state -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class View:
+    """The images and what is derived from them once."""
+
+    depth: np.ndarray
+    camera: Camera
+    width: float  # rope width in pixels, measured from the mask
+
+    def table_xy(self, row_col: np.ndarray) -> np.ndarray:
+        return self.camera.to_table(row_col[1], row_col[0], self.camera.position[2])[:2]
+
+    def where(self, row_col: np.ndarray) -> str:
+        x, y = self.table_xy(row_col)
+        return f"near ({x:.3f}, {y:.3f}) m"
+
+    def height(self, pixels: np.ndarray) -> np.ndarray:
+        """Surface height above the table of each pixel (depth is along the optical axis)."""
+        return self.camera.position[2] - self.depth[pixels[:, 0], pixels[:, 1]]
+
+
+def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float:
+    """How high the passage's strand is just beside the crossing: its top surface over the
+    first rope width of skeleton beyond the junction, on both sides (the junction region
+    is where the other strand lies; bridged shallow junctions are long, so measure from
+    where the branches start, not from the centre)."""
+    heights = []
+    for port in (passage.entry, passage.exit):
+        path = graph.leaving(port)
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))]) if len(path) else np.zeros(0)
+        near = path[(arc >= 0.3 * view.width) & (arc <= 1.3 * view.width)]
+        if len(near):
+            heights.append(view.height(near).max())
+    if not heights:
+        where = view.where(graph.junctions[passage.junction].centre)
+        raise Ambiguous(f"crossing {where}: no visible rope beside it to measure")
+    return float(np.mean(heights))
+
+
+def passage_direction(graph: SkeletonGraph, passage: Passage2D, reach: float) -> np.ndarray:
+    return port_direction(graph, passage.exit, reach) - port_direction(graph, passage.entry, reach)
+
+
+def read_state(view: View, graph: SkeletonGraph, passages: list[Passage2D]) -> tuple[State, tuple[SeenCrossing, ...]]:
+    visits: dict[int, list[int]] = {}
+    for i, p in enumerate(passages):
+        visits.setdefault(p.junction, []).append(i)
+    parts: dict[int, str] = {}
+    signs: dict[int, int] = {}
+    for junction, (i, k) in visits.items():
+        where = view.where(graph.junctions[junction].centre)
+        hi, hk = strand_height(view, graph, passages[i]), strand_height(view, graph, passages[k])
+        if abs(hi - hk) < MIN_HEIGHT_GAP:
+            raise Ambiguous(
+                f"crossing {where}: depth difference {abs(hi - hk) * 1000:.1f} mm below {MIN_HEIGHT_GAP * 1000:.1f} mm"
+            )
+        upper, lower = (i, k) if hi > hk else (k, i)
+        parts[upper], parts[lower] = "u", "l"
+        d_u = passage_direction(graph, passages[upper], 1.5 * view.width)
+        d_l = passage_direction(graph, passages[lower], 1.5 * view.width)
+        signs[junction] = 1 if d_u[0] * d_l[1] - d_u[1] * d_l[0] > 0 else -1
+    labels: dict[int, int] = {}
+    out = []
+    for i, p in enumerate(passages):
+        labels.setdefault(p.junction, len(labels) + 1)
+        out.append(Passage(labels[p.junction], parts[i], signs[p.junction]))
+    seen = tuple(
+        SeenCrossing(view.table_xy(graph.junctions[j].centre), graph.junctions[j].centre[::-1], label, signs[j])
+        for j, label in labels.items()
+    )
+    return State(tuple(out)), seen
+
+
+def _components(mask: np.ndarray, least: int) -> list[np.ndarray]:
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    return [labels == k for k in range(1, count) if stats[k, cv2.CC_STAT_AREA] >= least]
+
+
+def find_rope(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The rope mask (one piece, inside the image) and the clamp mask."""
+    rope, clamp = colour_mask(rgb, ROPE_HSV), colour_mask(rgb, CLAMP_HSV)
+    pieces = _components(rope, 30)
+    if not pieces:
+        raise Ambiguous("no rope in view")
+    if len(pieces) > 1:
+        raise Ambiguous(f"the rope is seen in {len(pieces)} pieces (something hides part of it)")
+    if not clamp.any():
+        raise Ambiguous("the left-end clamp is not in view, so E_l is unknown")
+    rope = pieces[0]
+    border = np.concatenate([rope[0], rope[-1], rope[:, 0], rope[:, -1]])
+    if border.any():
+        raise Ambiguous("the rope leaves the camera view")
+    return rope, clamp
+
+
+def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View | None = None) -> int:
+    """The strand holding E_l: its loose end is the one next to the clamp."""
+    loose = [(k, side) for k, s in enumerate(graph.strands) for side in (0, 1) if s.ends[side] is None]
+    if len(loose) != 2:
+        ends = [graph.leaving(port)[0] for port in loose[:6]]
+        where = ", ".join(view.where(p) if view else f"pixel {p[::-1]}" for p in ends)
+        raise Ambiguous(
+            f"the skeleton has {len(loose)} loose ends, not the rope's 2 (hidden, broken or touching rope): {where}"
+        )
+    marker = np.argwhere(clamp)
+    gaps = [np.hypot(*(marker - graph.leaving((k, side))[0]).T).min() for k, side in loose]
+    best = int(np.argmin(gaps))
+    if gaps[best] > 3.0 * width or abs(gaps[0] - gaps[1]) < width:
+        raise Ambiguous("cannot tell which rope end is held by the clamp")
+    return loose[best][0]
+
+
+@dataclass(frozen=True)
+class Trace:
+    """The rope as the eye traced it: its skeleton graph and the passages from E_l."""
+
+    view: View
+    graph: SkeletonGraph
+    start: int  # the strand that holds E_l
+    passages: list[Passage2D]
+
+
+def trace_rope(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Trace:
+    """Mask, skeleton, graph and the walk from E_l; raises :class:`Ambiguous`."""
+    rope, clamp = find_rope(rgb)
+    skeleton = skeletonize(rope)
+    width = float(rope.sum()) / max(int(skeleton.sum()), 1)
+    view = View(depth, camera, width)
+    graph = prune(skeleton_graph(skeleton, merge=0.5 * width), spur=0.75 * width, bridge=6.0 * width)
+    pairing = {
+        j: pair_ports(graph, j, 1.5 * width, view.where(junction.centre))
+        for j, junction in enumerate(graph.junctions)
+        if graph.ports(j)
+    }
+    start = left_end(graph, clamp, width, view)
+    return Trace(view, graph, start, trace(graph, start, pairing))
+
+
+def perceive(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Perception:
+    """Crossing state (relabelled) from the top camera's RGB and depth images only."""
+    try:
+        seen = trace_rope(rgb, depth, camera)
+        state, crossings = read_state(seen.view, seen.graph, seen.passages)
+    except Ambiguous as why:
+        return Perception(None, [str(why)])
+    return Perception(state, [], crossings)

@@ -1,0 +1,89 @@
+"""Drawings of crossing states: verified crossing sequence, labels, clearance, angles."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from knotasp.drawing import Drawing, DrawingError, draw_curve, draw_png, rope_length_for
+from knotasp.examples import resolve_state
+from knotasp.notation import State
+from knotasp.random_states import random_curve_state, self_intersections, state_of_curve
+
+PAPER = ["fig1", "overhand", "fig7", "bowknot"]
+RANDOM = [(seed, 1 + seed % 8) for seed in range(30)]
+
+
+def drawn_state(drawing: Drawing) -> State:
+    """The state of the polyline, its upper strands read from ``drawing.crossings``."""
+    hits = sorted(self_intersections(drawing.points))
+    upper_first = []
+    for s, t, _ in hits:
+        crossing = min(drawing.crossings, key=lambda c: abs(min(c.upper_at, c.lower_at) - s))
+        assert abs(max(crossing.upper_at, crossing.lower_at) - t) < 1e-6
+        upper_first.append(crossing.upper_at < crossing.lower_at)
+    return state_of_curve(drawing.points, upper_first)
+
+
+def crossing_angles(drawing: Drawing) -> list[float]:
+    """Angle (degrees, 0..90) between the two strands at every crossing."""
+    p = drawing.points
+    out = []
+    for c in drawing.crossings:
+        a, b = p[int(c.upper_at) + 1] - p[int(c.upper_at)], p[int(c.lower_at) + 1] - p[int(c.lower_at)]
+        sine = abs(a[0] * b[1] - a[1] * b[0]) / (np.linalg.norm(a) * np.linalg.norm(b))
+        out.append(float(np.degrees(np.arcsin(min(sine, 1.0)))))
+    return out
+
+
+def check(drawing: Drawing, state: State, length: float = 0.8, radius: float = 0.003) -> None:
+    assert drawn_state(drawing) == state.relabelled()
+    # Labels: crossings in order of first passage carry the state's labels in that order.
+    firsts = sorted(drawing.crossings, key=lambda c: min(c.upper_at, c.lower_at))
+    assert tuple(c.label for c in firsts) == state.crossings
+    assert all(c.sign == state.sign(c.label) for c in drawing.crossings)
+    assert drawing.arc[-1] == pytest.approx(length, rel=1e-6)
+    assert drawing.clearance >= 2 * radius
+    assert min(crossing_angles(drawing), default=90.0) >= 30.0
+    # Lifting by ``heights`` puts the upper strand above the lower one at every crossing.
+    z = drawing.heights(2 * radius)
+    index = np.arange(len(z))
+    for c in drawing.crossings:
+        assert np.interp(c.upper_at, index, z) > np.interp(c.lower_at, index, z)
+
+
+@pytest.mark.parametrize("name", PAPER)
+def test_paper_states(name: str) -> None:
+    state = resolve_state(name)
+    length = rope_length_for(state.size)  # 0.8 m, and 1.43 m for the 11 crossings of the bowknot
+    check(draw_curve(state, length=length), state, length=length)
+
+
+@pytest.mark.parametrize(("seed", "n"), RANDOM)
+def test_random_states(seed: int, n: int) -> None:
+    state = random_curve_state(n, np.random.default_rng(seed)).state
+    check(draw_curve(state), state)
+
+
+def test_labels_survive_renumbering() -> None:
+    state = State(tuple(p.__class__(p.label * 10, p.part, p.sign) for p in resolve_state("overhand").passages))
+    drawing = draw_curve(state)
+    assert {c.label for c in drawing.crossings} == {10, 20, 30}
+    check(drawing, state)
+
+
+def test_empty_state_is_a_straight_rope() -> None:
+    drawing = draw_curve(resolve_state("E_l-E_r"))
+    assert drawing.crossings == ()
+    assert drawing.arc[-1] == pytest.approx(0.8)
+
+
+def test_too_short_a_rope_is_refused() -> None:
+    with pytest.raises(DrawingError, match="longer rope"):
+        draw_curve(resolve_state("bowknot"), length=0.3)
+
+
+def test_png(tmp_path) -> None:
+    path = tmp_path / "fig1.png"
+    draw_png(resolve_state("fig1"), path, title="fig1")
+    assert path.stat().st_size > 10_000

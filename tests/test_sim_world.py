@@ -1,0 +1,108 @@
+"""The rope world and the eye: laid states hold, the camera reads them, and it says so
+when it cannot. Runs in well under three minutes on two cores."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+pytest.importorskip("mujoco")
+pytest.importorskip("cv2")
+
+from knotasp.sim.eye import perceive  # noqa: E402
+from knotasp.sim.scene import scene_report  # noqa: E402
+from knotasp.sim.truth import true_state  # noqa: E402
+from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
+
+from knotasp.drawing import draw_curve  # noqa: E402
+from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.random_states import random_curve_state  # noqa: E402
+
+pytestmark = pytest.mark.sim
+
+
+def random_state(seed: int):
+    return random_curve_state(1 + seed % 8, np.random.default_rng(seed)).state
+
+
+@pytest.mark.parametrize("name", ["fig1", "overhand"])
+def test_paper_scene(name: str, tmp_path) -> None:
+    frame = tmp_path / "frame.png"
+    report = scene_report(name, settle=2.0, frame_path=frame)
+    assert report["requested"] == resolve_state(name).relabelled().ascii()
+    assert report["true"] == report["requested"]
+    assert report["perceived"] == report["true"]
+    assert report["ambiguous"] == []
+    assert frame.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("seed", [1, 3, 5])
+def test_random_scene(seed: int) -> None:
+    report = scene_report(random_state(seed), settle=2.0)
+    assert report["true"] == report["requested"]
+    assert report["perceived"] == report["true"]
+
+
+def test_camera_round_trip() -> None:
+    camera = RopeWorld().camera
+    xy = np.array([[0.1, -0.05], [-0.2, 0.15]])
+    u, v = camera.to_pixel(xy, z=0.01).T
+    back = camera.to_table(u, v, camera.position[2] - 0.01)
+    assert np.allclose(back[:, :2], xy)
+    assert np.allclose(back[:, 2], 0.01)
+
+
+def test_true_state_reads_heights() -> None:
+    state = resolve_state("fig7")
+    drawing = draw_curve(state)
+    lifted = np.column_stack([drawing.points, drawing.heights(0.006)])
+    assert true_state(lifted) == state.relabelled()
+    flipped = lifted.copy()
+    flipped[:, 2] = 0.006 - flipped[:, 2]  # every crossing the other way up: part and sign change
+    other = [f"{p.label}{'l' if p.upper else 'u'}{'-' if p.sign > 0 else '+'}" for p in state.relabelled()]
+    assert true_state(flipped).ascii() == " ".join(other)
+
+
+def test_steps_faster_than_real_time() -> None:
+    world = RopeWorld()
+    world.lay(draw_curve(resolve_state("overhand")))
+    # 5x is the target (benchmarks/scene_rates.py); the margin absorbs a busy machine.
+    assert world.settle(1.0) > 4.0
+
+
+def test_shallow_crossing_is_ambiguous() -> None:
+    # Laid flat (no lift) and not settled, both strands meet at one height.
+    world = RopeWorld(WorldParams(lift=0.0))
+    world.lay(draw_curve(resolve_state("overhand")))
+    rgb, depth = world.render()
+    seen = perceive(rgb, depth, world.camera)
+    assert seen.state is None
+    assert any("depth difference" in why for why in seen.ambiguous), seen.ambiguous
+
+
+def test_occluded_rope_is_ambiguous() -> None:
+    drawing = draw_curve(resolve_state("overhand"))
+    x, y = drawing.crossings[1].position
+    box = (
+        f'<geom type="box" size="0.03 0.03 0.005" pos="{x} {y} 0.1" rgba="0.5 0.5 0.5 1"'
+        ' contype="0" conaffinity="0"/>'
+    )
+    world = RopeWorld(bodies=(box,))
+    world.lay(drawing, settle=0.5)
+    rgb, depth = world.render()
+    seen = perceive(rgb, depth, world.camera)
+    assert seen.state is None
+    assert seen.ambiguous and "loose ends" in seen.ambiguous[0]
+
+
+def test_cropped_view_is_ambiguous() -> None:
+    world = RopeWorld(WorldParams(camera_fovy=8.0))
+    world.lay(draw_curve(resolve_state("overhand")))
+    rgb, depth = world.render()
+    seen = perceive(rgb, depth, world.camera)
+    assert seen.state is None
+    assert seen.ambiguous
