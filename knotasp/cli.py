@@ -11,6 +11,7 @@ from collections.abc import Callable, Sequence
 
 from knotasp.examples import LIBRARY, resolve_state
 from knotasp.graph import GraphTooLarge
+from knotasp.graph_picture import PictureError, render
 from knotasp.identity import COUNTS, IDENTITIES
 from knotasp.notation import NotationError
 from knotasp.operations import DEFAULT_OPS, OperationError, parse_ops
@@ -58,6 +59,10 @@ def _planning_options(p: argparse.ArgumentParser) -> None:
                    help="one cheapest plan: fewest steps, then fewest changes of grasp side, then fewest Type-A grasps")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--dot", metavar="FILE", help="also write the state graph as Graphviz DOT")
+    p.add_argument("--png", metavar="FILE", help="also draw the state graph (levels by crossings, rope drawings)")
+    p.add_argument("--svg", metavar="FILE", help="the same picture as SVG")
+    p.add_argument("--highlight-plan", metavar="N", type=_positive,
+                   help="draw plan N (as numbered by solve) bold in the picture")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -67,6 +72,14 @@ def build_parser() -> argparse.ArgumentParser:
     _planning_options(sub.add_parser("graph", help="the crossing-state graph"))
     library = sub.add_parser("library", help="the named knots every command accepts")
     library.add_argument("--json", action="store_true", help="print one JSON array")
+    draw = sub.add_parser("draw", help="draw a crossing state as a rope picture")
+    draw.add_argument("state", help="state (ASCII or paper form) or library name")
+    draw.add_argument("-o", "--output", required=True, help="PNG file to write")
+    scene = sub.add_parser("scene", help="lay a state on the simulated table and read it back with the camera")
+    scene.add_argument("state", help="state (ASCII or paper form) or library name")
+    scene.add_argument("--settle", type=float, default=2.0, help="simulated seconds to let the rope settle")
+    scene.add_argument("-o", "--output", help="save the camera frame (PNG)")
+    scene.add_argument("--json", action="store_true", help="print one JSON object")
     patterns = sub.add_parser("patterns", help="the grasp patterns the encodings give, per operation")
     patterns.add_argument("--json", action="store_true", help="print one JSON array")
     return parser
@@ -100,17 +113,69 @@ def _progress() -> Callable[[str], None]:
 
 
 def _run_planning(args: argparse.Namespace) -> int:
-    with_plans = args.command == "solve"
-    result = solve(_problem(args), with_plans=with_plans, progress=_progress())
-    if sys.stderr.isatty():
-        print("\r\033[K", end="", file=sys.stderr)
+    with_plans = args.command == "solve" or args.highlight_plan is not None
+    progress = _progress()
+    result = solve(_problem(args), with_plans=with_plans, progress=progress)
+    plan = None
+    if args.highlight_plan is not None:
+        if args.highlight_plan > len(result.plans):
+            count = len(result.plans)
+            raise UsageError(f"--highlight-plan {args.highlight_plan}: there {'is' if count == 1 else 'are'} "
+                             f"only {count} plan{'' if count == 1 else 's'}")
+        plan = result.plans[args.highlight_plan - 1]
     if args.dot:
         with open(args.dot, "w") as f:
             f.write(to_dot(result.graph))
+    for path in (args.png, args.svg):
+        if path:
+            render(result.graph, path, plan, progress)
+    if sys.stderr.isatty():
+        print("\r\033[K", end="", file=sys.stderr)
+    with_plans = args.command == "solve"
     print(to_json(result, with_plans) if args.json else to_text(result, with_plans))
     if with_plans and not result.plans:
         print(f"knotasp: no plan within horizon {args.horizon}", file=sys.stderr)
         return 1
+    return 0
+
+
+def _simulator():
+    """The drawing and simulator modules, which need the ``sim`` extra."""
+    try:
+        from knotasp import drawing
+        from knotasp.sim import scene
+    except ImportError as error:
+        raise UsageError(f"this command needs the simulator extras ({error.name} is missing): "
+                         "pip install 'knotasp[sim]'") from None
+    return drawing, scene
+
+
+def _run_draw(args: argparse.Namespace) -> int:
+    drawing, _ = _simulator()
+    state = resolve_state(args.state)
+    try:
+        drawing.draw_png(state, args.output, title=args.state if args.state != state.ascii() else None)
+    except drawing.DrawingError as error:
+        raise UsageError(str(error)) from None
+    print(f"{state.ascii()}: drawn to {args.output}")
+    return 0
+
+
+def _run_scene(args: argparse.Namespace) -> int:
+    drawing, scene = _simulator()
+    try:
+        report = scene.scene_report(resolve_state(args.state), settle=args.settle, frame_path=args.output)
+    except drawing.DrawingError as error:
+        raise UsageError(str(error)) from None
+    if args.json:
+        print(json.dumps(report, indent=1))
+    else:
+        print(f"requested  {report['requested']}")
+        print(f"true       {report['true']}")
+        print(f"perceived  {report['perceived'] if report['perceived'] is not None else '(not readable)'}")
+        for reason in report["ambiguous"]:
+            print(f"ambiguous  {reason}")
+        print(f"{report['seconds']:.1f} s" + (f"; camera frame in {args.output}" if args.output else ""))
     return 0
 
 
@@ -134,7 +199,14 @@ def _run_library(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"solve": _run_planning, "graph": _run_planning, "library": _run_library, "patterns": _run_patterns}
+COMMANDS = {
+    "solve": _run_planning,
+    "graph": _run_planning,
+    "library": _run_library,
+    "patterns": _run_patterns,
+    "draw": _run_draw,
+    "scene": _run_scene,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -142,6 +214,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
     except (UsageError, NotationError, OperationError, EncodingError, argparse.ArgumentTypeError) as error:
+        print(f"knotasp: error: {error}", file=sys.stderr)
+        return 2
+    except PictureError as error:
         print(f"knotasp: error: {error}", file=sys.stderr)
         return 2
     except (NoPlan, GraphTooLarge) as error:
