@@ -623,39 +623,57 @@ def draw_curve(
 # --- picture -----------------------------------------------------------------------------
 
 
-def draw_png(state: State, path: str | Path, title: str | None = None, drawing: Drawing | None = None) -> Drawing:
-    """Save a picture of the drawing: thick rope, the upper strand on top (a gap in the
-    lower one) at every crossing, crossings labelled C_i with their sign, ends E_l, E_r."""
+def plot_rope(ax, drawing: Drawing | None, labels: bool = True, small: bool = False) -> None:
+    """Draw the rope on matplotlib axes: thick, the upper strand on top (a gap in the
+    lower one) at every crossing, crossings labelled C_i with their sign, ends E_l, E_r.
+    ``None`` is the straight rope; ``small`` is for thumbnails (state-graph nodes)."""
+    if drawing is None:
+        points, arc, crossings = np.array([[-40.0, 0.0], [40.0, 0.0]]), np.array([0.0, 80.0]), ()
+    else:  # millimetres read better
+        points, arc, crossings = drawing.points * 1000.0, drawing.arc * 1000.0, drawing.crossings
+    width = 3 if small else 7
+    rope = {"color": "#c8501e", "linewidth": width, "solid_capstyle": "round"}
+    ax.plot(points[:, 0], points[:, 1], **rope, zorder=1)
+    for crossing in crossings:
+        # The upper strand near the crossing, drawn again over a white halo: the gap.
+        near = np.abs(arc - drawing.arc_at(crossing.upper_at) * 1000.0) < 12.0
+        ax.plot(points[near, 0], points[near, 1], color="white", linewidth=2.2 * width, solid_capstyle="butt",
+                zorder=2)
+        ax.plot(points[near, 0], points[near, 1], **rope, zorder=3)
+        if labels:
+            sign = "+" if crossing.sign > 0 else "-"
+            ax.annotate(
+                f"$C_{{{crossing.label}}}^{{{sign}}}$",
+                crossing.position * 1000.0,
+                xytext=(4, 4) if small else (9, 9),
+                textcoords="offset points",
+                fontsize=8 if small else 13,
+                zorder=4,
+                bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8},
+            )
+    for name, end in (("$E_l$", points[0]), ("$E_r$", points[-1])):
+        ax.plot(*end, "o", color="black", markersize=3 if small else 6, zorder=4)
+        if not small:
+            ax.annotate(name, end, xytext=(6, -14), textcoords="offset points", fontsize=14, zorder=4)
+    ax.set_aspect("equal")
+    ax.margins(0.08)
+    if drawing is None:  # a flat line: give the axes some height so it is not clipped away
+        ax.set_ylim(-45.0, 45.0)
+
+
+def draw_png(
+    state: State, path: str | Path, title: str | None = None, drawing: Drawing | None = None
+) -> Drawing | None:
+    """Save a picture of the state's drawing (see :func:`plot_rope`); the straight rope has none."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    drawing = drawing or draw_curve(state)
-    points, arc = drawing.points * 1000.0, drawing.arc * 1000.0  # millimetres read better
+    if drawing is None and state.size:
+        drawing = draw_curve(state, length=rope_length_for(state.size))
     fig, ax = plt.subplots(figsize=(7, 7))
-    rope = {"color": "#c8501e", "linewidth": 7, "solid_capstyle": "round"}
-    ax.plot(points[:, 0], points[:, 1], **rope, zorder=1)
-    for crossing in drawing.crossings:
-        # The upper strand near the crossing, drawn again over a white halo: the gap.
-        near = np.abs(arc - drawing.arc_at(crossing.upper_at) * 1000.0) < 12.0
-        ax.plot(points[near, 0], points[near, 1], color="white", linewidth=15, solid_capstyle="butt", zorder=2)
-        ax.plot(points[near, 0], points[near, 1], **rope, zorder=3)
-        sign = "+" if crossing.sign > 0 else "-"
-        ax.annotate(
-            f"$C_{{{crossing.label}}}^{{{sign}}}$",
-            crossing.position * 1000.0,
-            xytext=(9, 9),
-            textcoords="offset points",
-            fontsize=13,
-            zorder=4,
-            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8},
-        )
-    for name, end in (("$E_l$", points[0]), ("$E_r$", points[-1])):
-        ax.plot(*end, "o", color="black", markersize=6, zorder=4)
-        ax.annotate(name, end, xytext=(6, -14), textcoords="offset points", fontsize=14, zorder=4)
-    ax.set_aspect("equal")
-    ax.margins(0.08)
+    plot_rope(ax, drawing)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_title(title or state.ascii(), fontsize=10)
