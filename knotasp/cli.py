@@ -80,6 +80,13 @@ def build_parser() -> argparse.ArgumentParser:
     scene.add_argument("--settle", type=float, default=2.0, help="simulated seconds to let the rope settle")
     scene.add_argument("-o", "--output", help="save the camera frame (PNG)")
     scene.add_argument("--json", action="store_true", help="print one JSON object")
+    simulate = sub.add_parser("simulate", help="ravel or tie a knot with the simulated arm and camera")
+    simulate.add_argument("mode", choices=("ravel", "tie"), help="ravel STATE to E_l-E_r, or tie STATE from E_l-E_r")
+    simulate.add_argument("state", help="state (ASCII or paper form) or library name")
+    simulate.add_argument("--fix-left", action="store_true", help="the left end is clamped (the case study)")
+    simulate.add_argument("--seed", type=int, default=0, help="seed of the initial shape noise")
+    simulate.add_argument("--video", metavar="FILE", help="save the camera view as .mp4 or .gif")
+    simulate.add_argument("--json", action="store_true", help="print one JSON object")
     patterns = sub.add_parser("patterns", help="the grasp patterns the encodings give, per operation")
     patterns.add_argument("--json", action="store_true", help="print one JSON array")
     return parser
@@ -179,6 +186,30 @@ def _run_scene(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_simulate(args: argparse.Namespace) -> int:
+    _simulator()
+    from knotasp.runners.demos import simulate
+
+    def show(message: str) -> None:  # progress on stderr, one line per event
+        if not args.json or sys.stderr.isatty():
+            print(message, file=sys.stderr, flush=True)
+
+    report = simulate(args.mode, resolve_state(args.state), fix_left=args.fix_left, seed=args.seed,
+                      video=args.video, progress=show)
+    if args.json:
+        print(json.dumps(report, indent=1))
+    else:
+        for n, step in enumerate(report["steps"], start=1):
+            print(f"{n}. {step['op']}{tuple(step['crossings'])} {step.get('end') or ''}: "
+                  f"{step['from']} -> {step['to']}")
+        print(f"{'success' if report['success'] else 'FAILED'}: observed {report['final']}, "
+              f"true {report['true_final']}; {report['retries']} retries, {report['replans']} re-plans, "
+              f"{report['sim_seconds']:.0f} s simulated in {report['wall_seconds']:.0f} s")
+        if args.video:
+            print(f"video: {args.video}")
+    return 0 if report["success"] else 1
+
+
 def _run_patterns(args: argparse.Namespace) -> int:
     rows = pattern_table()
     print(json.dumps(rows, indent=1) if args.json else format_pattern_table(rows))
@@ -206,6 +237,7 @@ COMMANDS = {
     "patterns": _run_patterns,
     "draw": _run_draw,
     "scene": _run_scene,
+    "simulate": _run_simulate,
 }
 
 

@@ -9,9 +9,11 @@ bold.
 from __future__ import annotations
 
 import base64
+import os
 import re
 import tempfile
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from knotasp.graph import Graph
@@ -25,8 +27,29 @@ class PictureError(RuntimeError):
     """The picture could not be made (missing Graphviz, unknown format)."""
 
 
-def _thumbnail(state: State, path: Path) -> bool:
-    """A small rope drawing of ``state``; False when no drawing could be found."""
+def _drawing(state: State):
+    """The rope drawing of a node (None for the straight rope, False if none was found)."""
+    from knotasp.drawing import DrawingError, draw_curve, rope_length_for
+
+    try:
+        return draw_curve(state, length=rope_length_for(state.size)) if state.size else None
+    except DrawingError:
+        return False
+
+
+def _drawings(states: list[State], progress: Callable[[str], None] | None):
+    """Drawings of all nodes, found in parallel: this is most of a picture's time."""
+    found = []
+    with ProcessPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        for i, drawing in enumerate(pool.map(_drawing, states)):
+            if progress:
+                progress(f"drawing states: {i + 1} of {len(states)}")
+            found.append(drawing)
+    return found
+
+
+def _thumbnail(drawing, labels: bool, path: Path) -> bool:
+    """A small picture of a node's rope drawing; False when there is none."""
     try:
         import matplotlib
     except ImportError:
@@ -34,15 +57,12 @@ def _thumbnail(state: State, path: Path) -> bool:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from knotasp.drawing import DrawingError, draw_curve, plot_rope, rope_length_for
+    from knotasp.drawing import plot_rope
 
-    fig, ax = plt.subplots(figsize=(1.8, 1.8))
-    try:
-        drawing = draw_curve(state, length=rope_length_for(state.size)) if state.size else None
-        plot_rope(ax, drawing, labels=state.size <= 6, small=True)
-    except DrawingError:
-        plt.close(fig)
+    if drawing is False:
         return False
+    fig, ax = plt.subplots(figsize=(1.8, 1.8))
+    plot_rope(ax, drawing, labels=labels, small=True)
     ax.set_axis_off()
     fig.subplots_adjust(0, 0, 1, 1)
     fig.savefig(path, dpi=90)
@@ -79,13 +99,12 @@ def render(
         dot.attr("node", shape="box", style="rounded", fontname="Helvetica", fontsize="14", margin="0.05")
         dot.attr("edge", fontname="Helvetica", fontsize="10", color="#555555", arrowsize="0.6")
         levels: dict[int, list[str]] = {}
+        drawings = _drawings(graph.states, progress)
         for i, state in enumerate(graph.states):
-            if progress:
-                progress(f"drawing {graph.name(i)} ({i + 1} of {len(graph.states)})")
             picture = Path(folder) / f"s{i}.png"
             name = graph.name(i)
             colour = HIGHLIGHT if i in on_plan else "#333333"
-            if _thumbnail(state, picture):
+            if _thumbnail(drawings[i], state.size <= 6, picture):
                 label = (f'<<TABLE BORDER="0" CELLSPACING="0"><TR><TD><IMG SRC="{picture}"/></TD></TR>'
                          f'<TR><TD><B>{name}</B></TD></TR></TABLE>>')
             else:

@@ -1,7 +1,7 @@
 """Every command in the README runs as written, and shows what the README says it shows."""
 
+import os
 import re
-import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -52,10 +52,11 @@ def write_readme_files(folder: Path) -> None:
 
 @pytest.mark.parametrize(("command", "shown"), commands(), ids=[c for c, _ in commands()])
 def test_readme_command(command, shown, tmp_path):
+    """Run as a user would, in a shell, with the installed ``knotasp`` first on the PATH."""
     write_readme_files(tmp_path)
-    script = Path(sys.executable).with_name("knotasp")
-    args = shlex.split(command)
-    done = subprocess.run([str(script), *args[1:]], capture_output=True, text=True, cwd=tmp_path, timeout=1200)
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+    done = subprocess.run(["bash", "-c", command], capture_output=True, text=True, cwd=tmp_path, env=env,
+                          timeout=1800)
     assert done.returncode == 0, done.stderr
     for line in shown.strip().splitlines():
         if command.split()[1] in ("solve", "graph", "library", "patterns") and line.strip():
