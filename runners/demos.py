@@ -1,0 +1,174 @@
+"""The two demonstrations behind ``knotasp simulate``: ravel a knot, tie one (interfaces.md).
+
+    from knotasp.examples import resolve_state
+    from knotasp.runners.demos import simulate
+    report = simulate("ravel", resolve_state("overhand"), fix_left=True, seed=0, video="docs/ravel_overhand.gif")
+
+The start is laid in the world from a drawing of the state (with small seeded shape noise);
+everything after that is done by the arm, decided from the camera images only.  The true final
+state (from the simulator's vertices) is reported for scoring and never used to decide.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+import cv2
+import numpy as np
+from knotasp.runners.execute import Frame, Runner, RunResult
+from knotasp.runners.rig import ArmWorld
+from knotasp.sim.truth import true_state
+from knotasp.sim.world import WorldParams
+
+from knotasp.drawing import Drawing, curve_matches, draw_curve
+from knotasp.notation import State, parse_state
+from knotasp.solver import Plan, Setting
+
+STRAIGHT = parse_state("E_l-E_r")
+NOISE = 0.004  # m, amplitude of the seeded smooth shape noise of the laid start
+
+
+def noisy(drawing: Drawing, seed: int, amplitude: float = NOISE) -> Drawing:
+    """The drawing bent by a smooth random offset along its normals, halved until the
+    crossing state is unchanged (the noise must not change what is laid)."""
+    rng = np.random.default_rng(seed)
+    points = drawing.points
+    arc = drawing.arc / max(drawing.arc[-1], 1e-9)
+    tangent = np.gradient(points, axis=0)
+    normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True) + 1e-12
+    waves = rng.normal(size=(3, 2))
+    offset = sum(a * np.sin(np.pi * (k + 1) * arc + b) for k, (a, b) in enumerate(waves))
+    offset[0] = 0.0  # the clamped end stays where the clamp is
+    for _ in range(6):
+        bent = points + (amplitude * offset)[:, None] * normal
+        if drawing.state.size == 0 or curve_matches(bent, drawing.state, exact=True) is not None:
+            return replace(drawing, points=bent)
+        amplitude /= 2
+    return drawing
+
+
+def straight_rope(params: WorldParams) -> Drawing:
+    """E_l-E_r laid as an open arc that fits the camera's view (a straight 0.8 m rope does not)."""
+    radius = 0.18  # m: the arc's radius, the rope spans 255 degrees of it at 0.8 m
+    angle = params.length / radius
+    t = np.linspace(0.0, angle, 400)
+    start = -np.pi / 2 + (2 * np.pi - angle) / 2  # open side down, towards the arm
+    points = np.column_stack([radius * np.cos(start + t), radius * np.sin(start + t) + 0.02])
+    return Drawing(STRAIGHT, points[::-1].copy(), (), params.radius, clearance=radius)
+
+
+def caption_frames(frames: list[Frame], size: int = 350, crop: int = 700) -> list[np.ndarray]:
+    """Camera frames cropped to the middle of the table, scaled, with their caption written on."""
+    out = []
+    for rgb, caption in frames:
+        h, w = rgb.shape[:2]
+        y0, x0 = (h - crop) // 2, (w - crop) // 2
+        image = cv2.resize(np.ascontiguousarray(rgb[y0 : y0 + crop, x0 : x0 + crop]), (size, size))
+        step, _, seen = caption.partition(" | ")
+        for row, text in enumerate((step, seen)):
+            org = (6, 16 + 16 * row)
+            cv2.putText(image, text[:52], org, cv2.FONT_HERSHEY_SIMPLEX, 0.42, (255, 255, 255), 3, cv2.LINE_AA)
+            cv2.putText(image, text[:52], org, cv2.FONT_HERSHEY_SIMPLEX, 0.42, (20, 20, 20), 1, cv2.LINE_AA)
+        out.append(image)
+    return out
+
+
+def write_video(frames: list[Frame], path: str, fps: float = 3.0) -> None:
+    """A GIF (imageio) or, for any other suffix, an H.264 MP4 through the ffmpeg binary."""
+    images = caption_frames(frames)
+    if not images:
+        return
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    if path.endswith(".gif"):
+        import imageio.v2 as imageio
+
+        imageio.mimsave(path, images, duration=1.0 / fps, loop=0)
+        return
+    h, w = images[0].shape[:2]
+    command = ["ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}",
+               "-r", str(fps), "-i", "-", "-pix_fmt", "yuv420p", "-vcodec", "libx264", path]  # fmt: skip
+    subprocess.run(command, input=b"".join(np.ascontiguousarray(i).tobytes() for i in images), check=True)
+
+
+def setup(mode: str, state: State, fix_left: bool, params: WorldParams) -> tuple[State, State, Setting, str]:
+    """Start, goal, planner setting and identity of a demo."""
+    if mode == "ravel":
+        fixed = ("left",) if fix_left else ()
+        return state, STRAIGHT, Setting(("UO_IV",), fixed=fixed, one_hand=True), "shape"
+    if mode == "tie":
+        return STRAIGHT, state, Setting(("UO_IV",), one_hand=True), "labels"
+    raise ValueError(f"unknown mode {mode!r}: ravel or tie")
+
+
+def right_end_first(plans: list[Plan]) -> Plan:
+    """E_l is held by the clamp: of the plans, the first whose steps all move the right end."""
+    for plan in plans:
+        if all(step.end != "left" for step in plan.steps):
+            return plan
+    return plans[0]
+
+
+def simulate(
+    mode: str,
+    state: State,
+    fix_left: bool = True,
+    seed: int = 0,
+    video: str | None = None,
+    progress: Callable[[str], None] | None = None,
+    params: WorldParams | None = None,
+) -> dict:
+    """Run a demo in the simulator and return the JSON report of ``knotasp simulate``.
+
+    ``mode`` "ravel": lay ``state`` and ravel it to E_l-E_r. ``mode`` "tie": lay a straight
+    rope and tie ``state`` (the goal) one-handed with CO_IV steps over dividing points.
+    E_l is always clamped (the eye finds E_l by the clamp), so the planner is asked for plans
+    that leave it, and ``fix_left`` only matters for which plans the ravel planner may return.
+    """
+    from knotasp.planner import Problem, solve
+
+    wall = time.perf_counter()
+    params = params or WorldParams()
+    start, goal, setting, identity = setup(mode, state, fix_left, params)
+    world = ArmWorld(params)
+    drawing = straight_rope(params) if mode == "tie" else draw_curve(start, length=params.length, radius=params.radius)
+    world.lay(noisy(drawing, seed), settle=1.0)
+    # Re-planning starts from a perceived state, whose labels are only the order of appearance.
+    runner = Runner(world, setting, goal, identity="relabel" if mode == "tie" else identity, progress=progress)
+    if mode == "tie":
+        runner.dividing = dividing_points(goal, params)
+    result: RunResult
+    plans = solve(Problem(start, goal, setting, identity=identity)).plans
+    result = runner.run(right_end_first(plans))
+    truth = true_state(world.vertices())
+    if video is not None:
+        write_video(runner.frames, video)
+    world.close()
+    success = result.success and truth.relabelled() == goal.relabelled()
+    return {
+        "success": success,
+        "final": result.final.ascii() if result.final is not None else None,
+        "true_final": truth.ascii(),
+        "steps": [s.to_json() for s in result.steps],
+        "retries": result.retries,
+        "replans": result.replans,
+        "message": result.message,
+        "sim_seconds": round(world.sim_seconds, 2),
+        "wall_seconds": round(time.perf_counter() - wall, 2),
+    }
+
+
+def dividing_points(goal: State, params: WorldParams) -> dict[tuple[int, str], float]:
+    """Where each passage of ``goal`` lies along the rope, as a fraction of its length, from
+    a drawing of the goal (the paper's dividing points D_i^u, D_i^l on the straight rope)."""
+    drawing = draw_curve(goal, length=params.length, radius=params.radius)
+    total = float(drawing.arc[-1])
+    out = {}
+    for c in drawing.crossings:  # labels of the drawing are the goal's own
+        out[(c.label, "u")] = drawing.arc_at(c.upper_at) / total
+        out[(c.label, "l")] = drawing.arc_at(c.lower_at) / total
+    return out

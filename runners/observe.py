@@ -1,0 +1,174 @@
+"""What the runner sees: the eye's crossing state plus the traced centre line of the rope.
+
+``knotasp.sim.eye.perceive`` returns the state and the crossing positions, but not where each
+passage lies along the rope, which the runner needs for segment midpoints and tangents.  So the
+eye's trace (``eye.trace_rope``) is taken again and its strands are chained in trace order
+(E_l first) into one polyline in table coordinates, with the arc length of every passage (the
+junction centre where the trace goes through it).
+
+Adapter: ``Perception`` could carry the trace (or this polyline); ``_trace_touching`` repeats
+``trace_rope`` with one more step (``_untouch``) that the eye itself could adopt.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+from knotasp.sim import eye
+from knotasp.sim.world import Camera
+from skimage.morphology import skeletonize
+
+from knotasp.notation import State
+
+
+@dataclass(frozen=True)
+class Observation:
+    """A camera view of the rope; ``line`` and ``passage_arcs`` are only set when ``state`` is."""
+
+    state: State | None
+    ambiguous: tuple[str, ...]
+    line: np.ndarray | None = None  # (k, 2) table xy from E_l to E_r, m
+    passage_arcs: tuple[float, ...] = ()  # arc length (m) of the i-th passage of ``state``
+    heights: np.ndarray | None = None  # (k,) rope top surface above the table along ``line`` (depth image), m
+    skeleton: np.ndarray | None = None  # (m, 3) every centre-line pixel seen: table x, y and rope top height
+    touching: bool = False  # read only after freeing a rope end that touches a strand (see _untouch)
+
+    @property
+    def arc(self) -> np.ndarray:
+        assert self.line is not None
+        return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.line, axis=0), axis=1))])
+
+    @property
+    def length(self) -> float:
+        return float(self.arc[-1])
+
+    def symbol_arc(self, index: int) -> float:
+        """Arc length of symbol ``index`` of the state path: -1 is E_l, len(state) is E_r."""
+        if index < 0:
+            return 0.0
+        return self.length if index >= len(self.passage_arcs) else self.passage_arcs[index]
+
+    def point(self, s: float) -> np.ndarray:
+        arc = self.arc
+        s = float(np.clip(s, 0.0, arc[-1]))
+        return np.array([np.interp(s, arc, self.line[:, 0]), np.interp(s, arc, self.line[:, 1])])
+
+    def height(self, s: float) -> float:
+        """Top of the rope above the table at arc ``s`` (from the depth image)."""
+        return float(np.interp(float(np.clip(s, 0.0, self.length)), self.arc, self.heights))
+
+    def unsure_at(self) -> np.ndarray | None:
+        """Where the eye says it is unsure, read from its message (``View.where``: "near (x, y) m")."""
+        found = re.findall(r"near \((-?[0-9.]+), (-?[0-9.]+)\) m", " ".join(self.ambiguous))
+        return np.array([float(found[-1][0]), float(found[-1][1])]) if found else None
+
+    def snap(self, xy: np.ndarray) -> tuple[np.ndarray, float]:
+        """The seen centre-line point nearest ``xy`` and the rope top height there."""
+        k = int(np.argmin(np.linalg.norm(self.skeleton[:, :2] - xy, axis=1)))
+        return self.skeleton[k, :2].copy(), float(self.skeleton[k, 2])
+
+    def tangent(self, s: float, reach: float = 0.01) -> np.ndarray:
+        """Unit tangent (towards E_r) at arc ``s``, by a central difference over ``reach`` m."""
+        d = self.point(s + reach) - self.point(s - reach)
+        return d / (np.linalg.norm(d) + 1e-12)
+
+
+def _untouch(graph: eye.SkeletonGraph, width: float) -> eye.SkeletonGraph:
+    """Free rope ends that touch another strand.
+
+    A tip lying against a strand skeletonises as a T: a junction of three branches, and one
+    loose end fewer than the rope's two.  For each missing end, the three-branch junction whose
+    other two branches run straightest through it is taken as a strand with the tip against it:
+    the third branch (the stem of the T) gets a loose end there, and ``prune`` rejoins the two."""
+    loose = sum(end is None for s in graph.strands for end in s.ends)
+    candidates = []
+    for j in range(len(graph.junctions)):
+        ports = graph.ports(j)
+        if len(ports) != 3:
+            continue
+        dirs = {p: eye.port_direction(graph, p, 1.5 * width) for p in ports}
+        for stem in ports:
+            a, b = (p for p in ports if p != stem)
+            candidates.append((float(dirs[a] @ dirs[b]), j, stem))
+    strands, used = list(graph.strands), set()
+    for straight, j, (k, side) in sorted(candidates)[: max(0, 2 - loose) * 3]:
+        if j in used or straight > -0.5 or len(used) >= 2 - loose:
+            continue
+        used.add(j)
+        ends = list(strands[k].ends)
+        ends[side] = None
+        strands[k] = eye.Strand(strands[k].path, (ends[0], ends[1]))
+    if not used:
+        raise eye.Ambiguous("no touching rope end to free")
+    return eye.prune(eye.SkeletonGraph(graph.junctions, strands), spur=0.75 * width, bridge=6.0 * width)
+
+
+def _trace_touching(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> eye.Trace:
+    """``eye.trace_rope`` (same helpers, same parameters) with touching rope ends freed first."""
+    rope, clamp = eye.find_rope(rgb)
+    skeleton = skeletonize(rope)
+    width = float(rope.sum()) / max(int(skeleton.sum()), 1)
+    view = eye.View(depth, camera, width)
+    graph = eye.prune(eye.skeleton_graph(skeleton, merge=0.5 * width), spur=0.75 * width, bridge=6.0 * width)
+    graph = _untouch(graph, width)
+    pairing = {
+        j: eye.pair_ports(graph, j, 1.5 * width, view.where(junction.centre))
+        for j, junction in enumerate(graph.junctions)
+        if graph.ports(j)
+    }
+    start = eye.left_end(graph, clamp, width, view)
+    return eye.Trace(view, graph, start, eye.trace(graph, start, pairing))
+
+
+def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[float]]:
+    """The trace as one polyline in table coordinates from E_l, the rope-top height along it,
+    and the arc length at every passage (its junction centre)."""
+    graph, view = seen.graph, seen.view
+    side = 0 if graph.strands[seen.start].ends[0] is None else 1
+    pieces = [graph.leaving((seen.start, side))]
+    marks = []  # index into the joined polyline of each passage's junction centre
+    for p in seen.passages:
+        pieces.append(graph.junctions[p.junction].centre[None, :])
+        marks.append(sum(len(x) for x in pieces) - 1)
+        pieces.append(graph.leaving(p.exit))
+    pixels = np.vstack(pieces)
+    xy = np.stack([view.table_xy(rc) for rc in pixels.astype(float)])
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+    return xy, view.height(np.round(pixels).astype(int)), [float(arc[m]) for m in marks]
+
+
+def _skeleton(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> np.ndarray:
+    """Centre-line pixels of the rope colour, even when the eye cannot read a state from them."""
+    pixels = np.argwhere(skeletonize(eye.colour_mask(rgb, eye.ROPE_HSV)))
+    view = eye.View(depth, camera, 1.0)
+    xy = camera.to_table(pixels[:, 1], pixels[:, 0], camera.position[2])[:, :2]
+    return np.column_stack([xy, view.height(pixels)])
+
+
+def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
+    """The eye's reading; where it is unsure because a rope end touches a strand, the reading
+    with that end freed (``touching``)."""
+    seen = eye.perceive(rgb, depth, camera)
+    skeleton = _skeleton(rgb, depth, camera)
+    touching = seen.state is None
+    try:
+        traced = _trace_touching(rgb, depth, camera) if touching else eye.trace_rope(rgb, depth, camera)
+        state = eye.read_state(traced.view, traced.graph, traced.passages)[0] if touching else seen.state
+    except eye.Ambiguous:
+        return Observation(None, tuple(seen.ambiguous), skeleton=skeleton)
+    line, heights, arcs = _polyline(traced)
+    return Observation(state, tuple(seen.ambiguous), _smooth(line), tuple(arcs), heights, skeleton, touching)
+
+
+def _smooth(line: np.ndarray, window: int = 5) -> np.ndarray:
+    """Average out the skeleton's pixel staircase (the ends are kept where they are)."""
+    if len(line) <= 2 * window:
+        return line
+    kernel = np.ones(window) / window
+    out = line.copy()
+    half = window // 2
+    for k in range(2):
+        out[half:-half, k] = np.convolve(line[:, k], kernel, mode="valid")
+    return out

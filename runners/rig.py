@@ -1,0 +1,98 @@
+"""The rope world with the one-handed arm in it, and the few physical acts the runner uses.
+
+Adapter: ``RopeWorld`` compiles its MJCF without the arm's ``<equality>`` section (the grasp
+constraints), so :class:`ArmWorld` recompiles the same document with ``add_sections`` and
+re-reads the rope's vertex joints.  If ``build_mjcf`` gets a ``sections`` parameter (see
+docs/arm.md) this goes away.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from knotasp.runners.observe import Observation, observe
+from knotasp.sim.arm import GRIP, ArmController, ArmParams, Hand, add_sections, arm_xml
+from knotasp.sim.world import ROPE, RopeWorld, WorldParams, build_mjcf
+
+from knotasp.drawing import Drawing
+
+SAFE = 0.06  # m above the rope for moves between grasps
+
+
+class ArmWorld(RopeWorld):
+    """A :class:`RopeWorld` whose model also holds the arm and its grasp constraints."""
+
+    def __init__(self, params: WorldParams) -> None:
+        self.arm_params = ArmParams(rope=ROPE, rope_vertices=params.vertices, rope_radius=params.radius)
+        arm = arm_xml(self.arm_params)
+        super().__init__(params, (arm.worldbody,), (arm.actuator,))
+        self.model = mujoco.MjModel.from_xml_string(add_sections(build_mjcf(params, self.bodies, self.actuators), arm))
+        self.data = mujoco.MjData(self.model)
+        self._slides = self._vertex_joints()
+        mujoco.mj_forward(self.model, self.data)
+        self.steps = 0  # physics steps taken, for sim_seconds
+        self.controller = ArmController(self.model, self.data, step_fn=self._step)
+        self.hand = Hand(self.arm_params)
+        self.controller.reset(self.arm_params.park)
+
+    def _step(self) -> None:
+        mujoco.mj_step(self.model, self.data)
+        self.steps += 1
+
+    @property
+    def sim_seconds(self) -> float:
+        return self.steps * self.params.timestep
+
+    def lay(self, drawing: Drawing, settle: float = 0.0) -> None:
+        """Lay the rope (which resets the whole simulation), put the arm back to park, settle."""
+        super().lay(drawing, settle=0.0)
+        self.hand = Hand(self.arm_params)
+        self.controller.reset(self.arm_params.park)
+        if settle > 0:
+            self.controller.hold(settle)
+
+    # --- acts ----------------------------------------------------------------------------
+
+    def park(self) -> None:
+        self.controller.move_joints(self.arm_params.park, joint_speed=1.5)
+
+    def look(self, settle: float = 0.6) -> tuple[Observation, np.ndarray]:
+        """Park the arm (it hides the rope), let the rope come to rest, take a picture."""
+        self.park()
+        self.controller.hold(settle)
+        rgb, depth = self.render()
+        return observe(rgb, depth, self.camera), rgb
+
+    def grip_position(self) -> np.ndarray:
+        return self.data.site(GRIP).xpos.copy()
+
+    def pick(self, xy: np.ndarray, yaw: float, z: float) -> bool:
+        """Come down from above onto ``xy`` with the fingers along ``yaw`` and close on the rope.
+
+        The vertex caught is the one nearest the fingertip: what closing fingers there would hold
+        (the physics of the gripper, not perception)."""
+        self.controller.approach(xy, yaw, grasp_z=z, safe_height=SAFE, speed=0.25)
+        tip = self.grip_position()
+        free = [i for i in range(self.params.vertices) if i not in self.arm_params.rope_pinned]
+        verts = self.vertices()
+        nearest = min(free, key=lambda i: float(np.linalg.norm(verts[i] - tip)))
+        return self.hand.grasp(self.model, self.data, nearest)
+
+    def carry(self, path: list[np.ndarray], lift: float = 0.0, speed: float = 0.05) -> bool:
+        """Move the held rope through the offsets ``path`` (m, in the plane, from where it was
+        grasped), ``lift`` m higher on the way, and put it down at the last one."""
+        start = self.controller.pos_cmd.copy()
+        ok = True
+        if lift > 0:
+            self.controller.move_to(start + [0.0, 0.0, lift], speed=speed)
+        for shift in path:
+            ok = self.controller.move_to(start + [shift[0], shift[1], lift], speed=speed) and ok
+        if lift > 0:
+            self.controller.move_to(start + [path[-1][0], path[-1][1], 0.0], speed=speed / 2)
+        return ok
+
+    def let_go(self) -> None:
+        """Open the hand and rise clear of the rope."""
+        self.hand.release()
+        self.controller.hold(0.1)
+        self.controller.lift(SAFE, speed=0.2)

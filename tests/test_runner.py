@@ -1,0 +1,67 @@
+"""The runner in the simulator: camera, planner, arm (one to a few minutes each on 2 cores)."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("cv2")
+
+from knotasp.runners.demos import STRAIGHT, simulate  # noqa: E402
+from knotasp.runners.execute import Runner  # noqa: E402
+from knotasp.runners.rig import ArmWorld  # noqa: E402
+from knotasp.sim.truth import true_state  # noqa: E402
+from knotasp.sim.world import WorldParams  # noqa: E402
+
+from knotasp.drawing import draw_curve  # noqa: E402
+from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.solver import Plan, Setting  # noqa: E402
+
+pytestmark = pytest.mark.sim
+RAVEL = Setting(("UO_IV",), fixed=("left",), one_hand=True)
+OVERHAND = resolve_state("overhand")
+
+
+def overhand_runner(**options) -> Runner:
+    params = WorldParams()
+    world = ArmWorld(params)
+    world.lay(draw_curve(OVERHAND, length=params.length, radius=params.radius), settle=1.0)
+    return Runner(world, RAVEL, STRAIGHT, **options)
+
+
+def test_first_step_of_the_case_study() -> None:
+    """UO_IV(3, right) from the overhand (a down-end crossing): seen and true state both the
+    plan's next state, reached by increments from the camera alone."""
+    runner = overhand_runner(max_steps=1)
+    plan = runner.plan_from(OVERHAND)
+    result = runner.run(plan)
+    assert len(result.steps) == 1, result.message
+    first = result.steps[0]
+    assert first.before == OVERHAND and first.after == plan.states[1].relabelled()
+    assert first.increments >= 2  # the distance was found by looking, not known in advance
+    assert true_state(runner.world.vertices()) == plan.states[1].relabelled()
+    runner.world.close()
+
+
+def test_replans_when_a_step_ends_off_plan() -> None:
+    """The plan is told that step 1 ends in another state than the rope will reach (as if the
+    world had been changed behind the runner's back): the runner sees the difference, re-plans
+    from the state it sees and carries on with the new plan's first step."""
+    runner = overhand_runner(max_steps=2)
+    plan = runner.plan_from(OVERHAND)
+    wrong = resolve_state("1u+ 1l+")
+    result = runner.run(Plan(plan.steps, (plan.states[0], wrong, *plan.states[2:])))
+    assert result.replans == 1, result.message
+    assert len(result.steps) == 2, result.message
+    seen = result.steps[0].after
+    assert seen == plan.states[1].relabelled() and seen != wrong
+    assert result.steps[1].before == seen
+    assert result.steps[1].step == runner.plan_from(seen).steps[0]
+
+
+@pytest.mark.xfail(reason="the last step, a kink with the end underneath, fails in most runs (docs/runner.md)")
+def test_ravel_overhand_end_to_end() -> None:
+    report = simulate("ravel", OVERHAND, fix_left=True, seed=0)
+    assert report["true_final"] == "E_l-E_r", report
+    assert report["final"] == "E_l-E_r", report
+    assert report["success"], report
