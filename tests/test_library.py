@@ -46,3 +46,17 @@ def test_commands_accept_library_names(capsys, name):
     assert main(["graph", name, "--one-hand", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["states"][0]["state"] == resolve_state(name).ascii()
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("name", list(LIBRARY))
+def test_every_library_knot_is_drawn_held_by_the_world_and_recognised_by_the_eye(name, tmp_path):
+    pytest.importorskip("mujoco")
+    from knotasp.drawing import draw_png
+    from knotasp.sim.scene import scene_report
+
+    state = resolve_state(name)
+    draw_png(state, tmp_path / f"{name}.png")
+    report = scene_report(state)
+    assert report["true"] == report["requested"] == state.relabelled().ascii()
+    assert report["perceived"] == report["true"], report["ambiguous"]
