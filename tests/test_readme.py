@@ -59,7 +59,7 @@ def test_readme_command(command, shown, tmp_path):
                           timeout=1800)
     assert done.returncode == 0, done.stderr
     for line in shown.strip().splitlines():
-        if command.split()[1] in ("solve", "graph", "library", "patterns") and line.strip():
+        if command.split()[1] in ("solve", "graph", "library", "patterns", "scene") and line.strip():
             assert line.strip() in done.stdout, f"README shows {line.strip()!r}"
 
 
