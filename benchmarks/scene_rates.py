@@ -1,6 +1,6 @@
 """How often the world holds a laid state and the eye reads it right.
 
-    MUJOCO_GL=egl python benchmarks/scene_rates.py [--random 50] [--seed 0] [--settle 2.0]
+    MUJOCO_GL=egl python benchmarks/scene_rates.py [--random 50] [--seed 0] [--settle 2.0] [--save DIR]
 
 Runs the paper's states (fig1, overhand, fig7, bowknot) and seeded random states
 with 1..8 crossings; prints per-state lines and the rates: held (true ==
@@ -11,14 +11,16 @@ frame (render + perceive) and the real-time factor of stepping.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
 from knotasp.sim.eye import perceive
+from knotasp.sim.scene import drawing_for
 from knotasp.sim.truth import true_state
 from knotasp.sim.world import RopeWorld, sized_for
 
-from knotasp.drawing import DrawingError, draw_curve
+from knotasp.drawing import DrawingError
 from knotasp.examples import resolve_state
 from knotasp.notation import State
 from knotasp.random_states import random_curve_state
@@ -26,10 +28,9 @@ from knotasp.random_states import random_curve_state
 PAPER = ("fig1", "overhand", "fig7", "bowknot")
 
 
-def run_one(name: str, state: State, settle: float) -> dict:
-    params = sized_for(state.size)
+def run_one(name: str, state: State, settle: float, save: str | None = None) -> dict:
     try:
-        drawing = draw_curve(state, length=params.length, radius=params.radius)
+        drawing, params = drawing_for(state, sized_for(state.size))
     except DrawingError as why:
         return {"name": name, "held": False, "right": False, "ambiguous": [str(why)], "frame": 0.0, "rt": 0.0}
     world = RopeWorld(params)
@@ -40,6 +41,13 @@ def run_one(name: str, state: State, settle: float) -> dict:
     seen = perceive(rgb, depth, world.camera)
     frame = time.perf_counter() - start
     truth = true_state(world.vertices())
+    if save:
+        # The frames, for tuning the eye offline (the truth is for scoring only).
+        cam = world.camera
+        np.savez_compressed(
+            f"{save}/{name}.npz", rgb=rgb, depth=depth, position=cam.position, fovy=cam.fovy,
+            requested=state.relabelled().ascii(), true=truth.ascii(),
+        )
     world.close()
     return {
         "name": name,
@@ -72,13 +80,16 @@ def main() -> None:
     parser.add_argument("--random", type=int, default=50)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--settle", type=float, default=2.0)
+    parser.add_argument("--save", metavar="DIR", help="save every frame (rgb, depth, camera, truth) as DIR/<name>.npz")
     args = parser.parse_args()
-    paper = [run_one(name, resolve_state(name), args.settle) for name in PAPER]
+    if args.save:
+        os.makedirs(args.save, exist_ok=True)
+    paper = [run_one(name, resolve_state(name), args.settle, args.save) for name in PAPER]
     rng = np.random.default_rng(args.seed)
     randoms = []
     for k in range(args.random):
         n = 1 + k % 8
-        randoms.append(run_one(f"random{k}({n})", random_curve_state(n, rng).state, args.settle))
+        randoms.append(run_one(f"random{k}({n})", random_curve_state(n, rng).state, args.settle, args.save))
     for r in paper + randoms:
         flag = "ok " if r["held"] and r["right"] else "BAD"
         print(f"{flag} {r['name']:>14}: held={r['held']} eye={r['right']} rt={r['rt']:.1f} {r['ambiguous'] or ''}")

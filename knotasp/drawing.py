@@ -24,6 +24,8 @@ from knotasp.notation import Passage, State
 from knotasp.planar import PlanarMap
 from knotasp.random_states import self_intersections, state_of_curve
 
+TAIL_PULL = 3.0  # weight of the force that lengthens short tails (see Relaxer.tails)
+
 
 class DrawingError(RuntimeError):
     """No drawing with the required clearance was found."""
@@ -526,7 +528,7 @@ class Relaxer:
         smooth[1:-1] = points[:-2] + points[2:] - 2.0 * points[1:-1]
         # A weak pull to the centre keeps the rope compact on the table.
         pull = -(points - points.mean(axis=0)) / self.length
-        shape = 5.0 * self.inflation(frame) + 3.0 * self.tails(frame)
+        shape = 5.0 * self.inflation(frame) + TAIL_PULL * self.tails(frame)
         return self.repulsion(frame) + 2.0 * smooth / spacing + 0.3 * pull + shape
 
     def step(self, frame: Frame, size: float) -> np.ndarray:
@@ -571,8 +573,15 @@ class Relaxer:
 
 def rope_length_for(crossings: int) -> float:
     """Rope length (m) that gives a state with ``crossings`` crossings room for open loops
-    and well separated crossings: 0.8 m up to 8 crossings, 0.13 m per crossing beyond."""
-    return 0.8 if crossings <= 8 else 0.13 * crossings
+    and well separated crossings: 0.8 m up to 5 crossings, 0.15 m more for each of the
+    6th to 8th (on 0.8 m, 6 to 8 crossings crowd: strands settle alongside each other,
+    crossings merge, some states cannot be drawn at all), 0.13 m per crossing beyond
+    (the bowknot's 11 get 1.43 m), never less than the 1.25 m of 8."""
+    if crossings <= 5:
+        return 0.8
+    if crossings <= 8:
+        return 0.8 + 0.15 * (crossings - 5)
+    return max(1.25, 0.13 * crossings)
 
 
 def draw_curve(

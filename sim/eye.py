@@ -28,6 +28,10 @@ from knotasp.notation import Passage, State
 ROPE_HSV = ((0, 120, 60), (22, 255, 255))
 CLAMP_HSV = ((100, 120, 60), (130, 255, 255))
 MIN_HEIGHT_GAP = 0.0015  # m: upper and lower strands closer than this are not told apart
+# m: the project's ropes are 0.8 m or longer (a rig fact, like the clamp colour). Seen much
+# shorter, most of the rope is hidden, off the table or out of view, and what is seen says
+# nothing about the state (a simulation that blew up leaves the clamped stub only).
+MIN_ROPE_LENGTH = 0.3  # skeleton pixels undercount diagonal runs, and some rope may be hidden: a loose bound
 
 
 @dataclass(frozen=True)
@@ -193,8 +197,31 @@ def port_direction(graph: SkeletonGraph, port: tuple[int, int], reach: float) ->
     return v / (np.linalg.norm(v) + 1e-12)
 
 
+PAIR_REACHES = (1.0, 2.0, 3.0)  # multiples of ``reach`` tried in turn by :func:`pair_ports`
+PAIR_MARGIN = 0.25  # the best pairing must be straighter than the next by this much (sum of cosines)
+
+
 def pair_ports(graph: SkeletonGraph, junction: int, reach: float, where: str) -> dict[tuple[int, int], tuple[int, int]]:
-    """Split the four ports of a crossing into the two straightest through-going strands."""
+    """Split the four ports of a crossing into the two straightest through-going strands.
+
+    Directions are measured over ``reach`` px of each branch first; when that does not
+    decide (a shallow crossing, or strands that run alongside each other out of it, so the
+    first pixels of the branches still bend), over two and three times that reach, where
+    the branches have parted. Only a clear-cut pairing is returned."""
+    why = None
+    for scale in PAIR_REACHES:
+        try:
+            return _pair_ports(graph, junction, scale * reach, where)
+        except Ambiguous as error:
+            if "branches" in str(error):
+                raise
+            why = why or error
+    raise why
+
+
+def _pair_ports(
+    graph: SkeletonGraph, junction: int, reach: float, where: str
+) -> dict[tuple[int, int], tuple[int, int]]:
     ports = graph.ports(junction)
     if len(ports) != 4:
         raise Ambiguous(f"skeleton junction {where} has {len(ports)} branches, not the 4 of a crossing")
@@ -209,7 +236,7 @@ def pair_ports(graph: SkeletonGraph, junction: int, reach: float, where: str) ->
     (bend, pairs), (runner_up, _) = options[0], options[1]
     if bend > -1.0:
         raise Ambiguous(f"crossing {where}: the strands bend more than 60 degrees in it")
-    if runner_up - bend < 0.25:
+    if runner_up - bend < PAIR_MARGIN:
         raise Ambiguous(f"crossing {where}: too shallow to tell which branch continues which")
     table = {}
     for a, b in pairs:
@@ -260,16 +287,19 @@ def _bridge(strands: list[Strand], junctions: list[Junction], bridge: float) -> 
 
 
 def prune(graph: SkeletonGraph, spur: float, bridge: float) -> SkeletonGraph:
-    """Drop skeleton spurs (short strands from a junction to nowhere), dissolve the
+    """Drop skeleton spurs (short strands from a junction to nowhere) and tiny loops (a
+    junction back to itself), dissolve the
     junctions left with two branches and turn those left with one into rope ends,
     until nothing changes."""
     strands, junctions = list(graph.strands), list(graph.junctions)
     changed = True
     while changed:
-        changed = _bridge(strands, junctions, bridge)
+        changed = False
         for k, s in enumerate(strands):
             loose = [side for side in (0, 1) if s.ends[side] is None]
-            if len(loose) == 1 and s.ends[1 - loose[0]] is not None and len(s.path) < spur:
+            spurious = len(loose) == 1 and s.ends[1 - loose[0]] is not None
+            tiny_loop = s.ends[0] is not None and s.ends[0] == s.ends[1]  # a pinhole in a blob
+            if (spurious or tiny_loop) and len(s.path) < spur:
                 del strands[k]
                 changed = True
                 break
@@ -288,6 +318,10 @@ def prune(graph: SkeletonGraph, spur: float, bridge: float) -> SkeletonGraph:
                 strands[k] = Strand(strands[k].path, (ends[0], ends[1]))
                 changed = True
                 break
+        if not changed:
+            # Bridges last: a spur's fork (at a rope end near a crossing) is a three-branch
+            # junction too, and must not be merged into the crossing before it is pruned.
+            changed = _bridge(strands, junctions, bridge)
     return SkeletonGraph(junctions, strands)
 
 
@@ -380,6 +414,23 @@ def _components(mask: np.ndarray, least: int) -> list[np.ndarray]:
     return [labels == k for k in range(1, count) if stats[k, cv2.CC_STAT_AREA] >= least]
 
 
+def fill_pinholes(rope: np.ndarray, scale: float = 2.0) -> np.ndarray:
+    """Fill holes in the rope mask smaller than ``scale`` rope widths squared: shading
+    where the rope end meets the clamp, or where two strands touch. A real loop of rope
+    encloses far more (the drawing keeps loops open several widths wide)."""
+    inside = cv2.distanceTransform(rope.astype(np.uint8), cv2.DIST_L2, 3)
+    width = 2.0 * float(np.percentile(inside[rope], 95)) if rope.any() else 0.0
+    count, labels, stats, _ = cv2.connectedComponentsWithStats((~rope).astype(np.uint8), connectivity=4)
+    filled = rope.copy()
+    h, w = rope.shape
+    for k in range(1, count):
+        x, y, bw, bh, area = stats[k]
+        touches_border = x == 0 or y == 0 or x + bw == w or y + bh == h
+        if not touches_border and area < scale * width * width:
+            filled[labels == k] = True
+    return filled
+
+
 def find_rope(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The rope mask (one piece, inside the image) and the clamp mask."""
     rope, clamp = colour_mask(rgb, ROPE_HSV), colour_mask(rgb, CLAMP_HSV)
@@ -390,7 +441,7 @@ def find_rope(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         raise Ambiguous(f"the rope is seen in {len(pieces)} pieces (something hides part of it)")
     if not clamp.any():
         raise Ambiguous("the left-end clamp is not in view, so E_l is unknown")
-    rope = pieces[0]
+    rope = fill_pinholes(pieces[0])
     border = np.concatenate([rope[0], rope[-1], rope[:, 0], rope[:, -1]])
     if border.any():
         raise Ambiguous("the rope leaves the camera view")
@@ -430,6 +481,12 @@ def trace_rope(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Trace:
     skeleton = skeletonize(rope)
     width = float(rope.sum()) / max(int(skeleton.sum()), 1)
     view = View(depth, camera, width)
+    seen_length = float(skeleton.sum()) * camera.metres_per_pixel
+    if seen_length < MIN_ROPE_LENGTH:
+        raise Ambiguous(
+            f"only {seen_length:.2f} m of rope in view, less than the {MIN_ROPE_LENGTH} m any rope here has: "
+            "the rest is hidden or gone"
+        )
     graph = prune(skeleton_graph(skeleton, merge=0.5 * width), spur=0.75 * width, bridge=6.0 * width)
     pairing = {
         j: pair_ports(graph, j, 1.5 * width, view.where(junction.centre))

@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import cv2
@@ -15,14 +16,31 @@ from knotasp.sim.eye import CLAMP_HSV, ROPE_HSV, Perception, colour_mask, percei
 from knotasp.sim.truth import true_state
 from knotasp.sim.world import RopeWorld, WorldParams, sized_for
 
-from knotasp.drawing import draw_curve
+from knotasp.drawing import Drawing, DrawingError, draw_curve
 from knotasp.examples import resolve_state
 from knotasp.notation import State
 
 
+def drawing_for(state: State, params: WorldParams, longer: int = 2) -> tuple[Drawing, WorldParams]:
+    """A verified drawing of ``state`` for the rope of ``params``; when none keeps the rope
+    clear of itself, try up to ``longer`` times with a rope 20 % longer (same edge length),
+    as one would take a longer cord. Raises :class:`DrawingError` when all fail."""
+    for attempt in range(longer + 1):
+        try:
+            return draw_curve(state, length=params.length, radius=params.radius), params
+        except DrawingError:
+            if attempt == longer:
+                raise
+            edge = params.length / (params.vertices - 1)
+            length = round(1.2 * params.length, 3)
+            params = replace(params, length=length, vertices=int(round(length / edge)) + 1)
+    raise AssertionError("unreachable")
+
+
 def lay_state(state: State, params: WorldParams, settle: float) -> RopeWorld:
-    """A world with the rope laid along a verified drawing of ``state`` and settled."""
-    drawing = draw_curve(state, length=params.length, radius=params.radius)
+    """A world with the rope laid along a verified drawing of ``state`` and settled
+    (a longer rope than ``params`` when the state cannot be drawn on it, see :func:`drawing_for`)."""
+    drawing, params = drawing_for(state, params)
     world = RopeWorld(params)
     world.lay(drawing, settle=settle)
     return world
@@ -35,7 +53,7 @@ def scene_report(
 
     Returns ``{"requested", "true", "perceived", "ambiguous", "seconds"}``; states are
     relabelled in order of first appearance. Saves the camera frame to ``frame_path``.
-    ``params`` defaults to :func:`sized_for` the state (a longer rope beyond 8 crossings).
+    ``params`` defaults to :func:`sized_for` the state (a longer rope beyond 5 crossings).
     """
     start = time.perf_counter()
     state = resolve_state(state) if isinstance(state, str) else state

@@ -48,15 +48,17 @@ class WorldParams:
 def sized_for(crossings: int, base: WorldParams | None = None) -> WorldParams:
     """World parameters with enough rope for ``crossings`` crossings.
 
-    Up to 8 crossings the default 0.8 m rope. Beyond, the rope of
-    :func:`knotasp.drawing.rope_length_for` (the bowknot's 11 crossings get 1.43 m) on
-    1.4 cm edges, so the vertex count, hence the stepping cost, grows less than the rope.
+    Up to 5 crossings the default 0.8 m rope. Beyond, the rope of
+    :func:`knotasp.drawing.rope_length_for`: 0.95 to 1.25 m on 1 cm edges for 6 to 8
+    crossings, and (the bowknot's 11 crossings get 1.43 m) on 1.4 cm edges beyond 8, so
+    the vertex count, hence the stepping cost, grows less than the rope.
     """
     base = base or WorldParams()
-    if crossings <= 8:
-        return base
     length = rope_length_for(crossings)
-    return replace(base, length=length, vertices=int(round(length / 0.014)) + 1)
+    if length <= base.length:
+        return base
+    edge = 0.01 if crossings <= 8 else 0.014
+    return replace(base, length=length, vertices=int(round(length / edge)) + 1)
 
 
 @dataclass(frozen=True)
@@ -99,8 +101,10 @@ def rope_xml(p: WorldParams) -> str:
     clamp = " ".join(map(str, CLAMP_RGBA))
     return f"""
     <body name="{CLAMP}" mocap="true" pos="0 0 {p.radius}">
+      <!-- The block reaches back from E_l, away from the rope, so it hides no other strand
+           that passes near the end (it used to sit over the first edge). -->
       <geom name="clamp_block" type="box" size="{0.6 * spacing} {1.7 * p.radius} {1.8 * p.radius}"
-            pos="{0.25 * spacing} 0 {0.8 * p.radius}" rgba="{clamp}" contype="0" conaffinity="0"/>
+            pos="{-0.4 * spacing} 0 {0.8 * p.radius}" rgba="{clamp}" contype="0" conaffinity="0"/>
       <flexcomp name="{ROPE}" type="grid" dim="1" count="{p.vertices} 1 1" spacing="{spacing} 0.1 0.1"
                 pos="{p.length / 2} 0 0" radius="{p.radius}" rgba="{rgba}" mass="{p.mass}">
         <edge equality="true"/>

@@ -87,3 +87,11 @@ def test_png(tmp_path) -> None:
     path = tmp_path / "fig1.png"
     draw_png(resolve_state("fig1"), path, title="fig1")
     assert path.stat().st_size > 10_000
+
+
+def test_rope_length_grows_with_crossings() -> None:
+    # 0.8 m for the paper's small states, more for crowded ones, 1.43 m for the bowknot.
+    assert rope_length_for(3) == rope_length_for(5) == pytest.approx(0.8)
+    lengths = [rope_length_for(n) for n in range(5, 12)]
+    assert lengths == sorted(lengths)
+    assert rope_length_for(8) == pytest.approx(1.25) and rope_length_for(11) == pytest.approx(1.43)

@@ -106,3 +106,44 @@ def test_cropped_view_is_ambiguous() -> None:
     seen = perceive(rgb, depth, world.camera)
     assert seen.state is None
     assert seen.ambiguous
+
+
+def test_longer_rope_for_crowded_states() -> None:
+    from knotasp.sim.world import sized_for
+
+    assert sized_for(5) == WorldParams()  # the paper's fig1 keeps the default rope
+    lengths = [sized_for(n).length for n in range(5, 12)]
+    assert lengths == sorted(lengths) and lengths[-1] == pytest.approx(1.43)
+    for n in (6, 7, 8):
+        p = sized_for(n)
+        assert p.length / (p.vertices - 1) == pytest.approx(0.01)
+
+
+def test_eye_fills_pinholes_and_drops_tiny_loops() -> None:
+    from knotasp.sim import eye
+    from skimage.morphology import skeletonize
+
+    # A straight band 9 px wide with a 2x2 pinhole: one strand, two loose ends.
+    rope = np.zeros((60, 200), bool)
+    rope[25:34, 20:180] = True
+    rope[29:31, 100:102] = False
+    filled = eye.fill_pinholes(rope)
+    assert filled[29:31, 100:102].all()
+    graph = eye.prune(eye.skeleton_graph(skeletonize(filled), merge=4.5), spur=6.75, bridge=54.0)
+    assert len(graph.strands) == 1 and graph.strands[0].ends == (None, None)
+    # A real loop (a hole far bigger than the rope width) is kept.
+    ring = np.zeros((200, 200), np.uint8)
+    cv2 = pytest.importorskip("cv2")
+    cv2.circle(ring, (100, 100), 60, 1, 9)
+    assert not eye.fill_pinholes(ring > 0)[100, 100]
+
+
+def test_rope_mostly_gone_is_ambiguous() -> None:
+    # What a blown-up simulation leaves: the clamp and a stub of rope. No state is read from it.
+    world = RopeWorld(WorldParams(length=0.1, vertices=11))
+    world.lay(draw_curve(resolve_state("E_l-E_r"), length=0.1))
+    rgb, depth = world.render()
+    world.close()
+    seen = perceive(rgb, depth, world.camera)
+    assert seen.state is None
+    assert any("of rope in view" in why for why in seen.ambiguous), seen.ambiguous
