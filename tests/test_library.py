@@ -52,8 +52,9 @@ def test_commands_accept_library_names(capsys, name):
 @pytest.mark.parametrize("name", list(LIBRARY))
 def test_every_library_knot_is_drawn_held_by_the_world_and_recognised_by_the_eye(name, tmp_path):
     pytest.importorskip("mujoco")
-    from knotasp.drawing import draw_png
     from knotasp.sim.scene import scene_report
+
+    from knotasp.drawing import draw_png
 
     state = resolve_state(name)
     draw_png(state, tmp_path / f"{name}.png")
