@@ -6,8 +6,8 @@ eye's trace (``eye.trace_rope``) is taken again and its strands are chained in t
 (E_l first) into one polyline in table coordinates, with the arc length of every passage (the
 junction centre where the trace goes through it).
 
-Adapter: ``Perception`` could carry the trace (or this polyline); ``_trace_touching`` repeats
-``trace_rope`` with one more step (``_untouch``) that the eye itself could adopt.
+The eye's walk is reused through ``eye.trace_rope``; where the eye is unsure, ``_untouch`` is
+given to it as an extra step that frees a rope end touching a strand.
 """
 
 from __future__ import annotations
@@ -105,23 +105,6 @@ def _untouch(graph: eye.SkeletonGraph, width: float) -> eye.SkeletonGraph:
     return eye.prune(eye.SkeletonGraph(graph.junctions, strands), spur=0.75 * width, bridge=6.0 * width)
 
 
-def _trace_touching(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> eye.Trace:
-    """``eye.trace_rope`` (same helpers, same parameters) with touching rope ends freed first."""
-    rope, clamp = eye.find_rope(rgb)
-    skeleton = skeletonize(rope)
-    width = float(rope.sum()) / max(int(skeleton.sum()), 1)
-    view = eye.View(depth, camera, width)
-    graph = eye.prune(eye.skeleton_graph(skeleton, merge=0.5 * width), spur=0.75 * width, bridge=6.0 * width)
-    graph = _untouch(graph, width)
-    pairing = {
-        j: eye.pair_ports(graph, j, 1.5 * width, view.where(junction.centre))
-        for j, junction in enumerate(graph.junctions)
-        if graph.ports(j)
-    }
-    start = eye.left_end(graph, clamp, width, view)
-    return eye.Trace(view, graph, start, eye.trace(graph, start, pairing))
-
-
 def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[float]]:
     """The trace as one polyline in table coordinates from E_l, the rope-top height along it,
     and the arc length at every passage (its junction centre)."""
@@ -147,19 +130,27 @@ def _skeleton(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> np.ndarray:
     return np.column_stack([xy, view.height(pixels)])
 
 
+def _read(rgb: np.ndarray, depth: np.ndarray, camera: Camera, adjust=None) -> tuple[eye.Trace, State]:
+    traced = eye.trace_rope(rgb, depth, camera, adjust)
+    return traced, eye.read_state(traced.view, traced.graph, traced.passages)[0]
+
+
 def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
-    """The eye's reading; where it is unsure because a rope end touches a strand, the reading
-    with that end freed (``touching``)."""
-    seen = eye.perceive(rgb, depth, camera)
+    """The eye's reading; where it is unsure, the reading with a rope end that touches a
+    strand freed first (``touching``)."""
     skeleton = _skeleton(rgb, depth, camera)
-    touching = seen.state is None
+    ambiguous: tuple[str, ...] = ()
+    touching = False
     try:
-        traced = _trace_touching(rgb, depth, camera) if touching else eye.trace_rope(rgb, depth, camera)
-        state = eye.read_state(traced.view, traced.graph, traced.passages)[0] if touching else seen.state
-    except eye.Ambiguous:
-        return Observation(None, tuple(seen.ambiguous), skeleton=skeleton)
+        traced, state = _read(rgb, depth, camera)
+    except eye.Ambiguous as why:
+        ambiguous, touching = (str(why),), True
+        try:
+            traced, state = _read(rgb, depth, camera, _untouch)
+        except eye.Ambiguous:
+            return Observation(None, ambiguous, skeleton=skeleton)
     line, heights, arcs = _polyline(traced)
-    return Observation(state, tuple(seen.ambiguous), _smooth(line), tuple(arcs), heights, skeleton, touching)
+    return Observation(state, ambiguous, _smooth(line), tuple(arcs), heights, skeleton, touching)
 
 
 def _smooth(line: np.ndarray, window: int = 5) -> np.ndarray:

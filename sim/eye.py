@@ -15,6 +15,7 @@ says what and where (see :class:`Perception`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import cv2
@@ -475,8 +476,16 @@ class Trace:
     passages: list[Passage2D]
 
 
-def trace_rope(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Trace:
-    """Mask, skeleton, graph and the walk from E_l; raises :class:`Ambiguous`."""
+def trace_rope(
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    camera: Camera,
+    adjust: Callable[[SkeletonGraph, float], SkeletonGraph] | None = None,
+) -> Trace:
+    """Mask, skeleton, graph and the walk from E_l; raises :class:`Ambiguous`.
+
+    ``adjust`` may rework the pruned skeleton graph (given the rope width in
+    pixels) before the walk, e.g. to free a rope end that touches a strand."""
     rope, clamp = find_rope(rgb)
     skeleton = skeletonize(rope)
     width = float(rope.sum()) / max(int(skeleton.sum()), 1)
@@ -488,6 +497,8 @@ def trace_rope(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Trace:
             "the rest is hidden or gone"
         )
     graph = prune(skeleton_graph(skeleton, merge=0.5 * width), spur=0.75 * width, bridge=6.0 * width)
+    if adjust is not None:
+        graph = adjust(graph, width)
     pairing = {
         j: pair_ports(graph, j, 1.5 * width, view.where(junction.centre))
         for j, junction in enumerate(graph.junctions)
