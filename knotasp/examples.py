@@ -48,7 +48,6 @@ LIBRARY: dict[str, Knot] = {
              "two overhand knots in a row, opposite handedness (square-like)", "overhand # overhand-right"),
     )
 }
-EXAMPLES = LIBRARY  # the built-in names every command accepts
 
 
 def resolve_state(text: str) -> State:

@@ -2,7 +2,7 @@
 
 import pytest
 
-from knotasp.examples import EXAMPLES, resolve_state
+from knotasp.examples import LIBRARY, resolve_state
 from knotasp.graph import build_graph, explore
 from knotasp.notation import NotationError, check_well_formed, parse_state, parse_tokens
 from knotasp.planar import PlanarMap, is_realizable
@@ -31,7 +31,7 @@ def test_empty_state(text):
     assert state.size == 0 and state.ascii() == "E_l-E_r" and state.paper() == "E_l-E_r"
 
 
-@pytest.mark.parametrize("name", list(EXAMPLES))
+@pytest.mark.parametrize("name", list(LIBRARY))
 def test_examples_are_realizable_with_n_plus_one_faces(name):
     state = resolve_state(name)
     assert len(PlanarMap(state).faces) == state.size + 1
