@@ -1,18 +1,12 @@
-"""The rope world with the one-handed arm in it, and the few physical acts the runner uses.
-
-Adapter: ``RopeWorld`` compiles its MJCF without the arm's ``<equality>`` section (the grasp
-constraints), so :class:`ArmWorld` recompiles the same document with ``add_sections`` and
-re-reads the rope's vertex joints.  If ``build_mjcf`` gets a ``sections`` parameter (see
-docs/arm.md) this goes away.
-"""
+"""The rope world with the one-handed arm in it, and the few physical acts the runner uses."""
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
 from knotasp.runners.observe import Observation, observe
-from knotasp.sim.arm import GRIP, ArmController, ArmParams, Hand, add_sections, arm_xml
-from knotasp.sim.world import ROPE, RopeWorld, WorldParams, build_mjcf
+from knotasp.sim.arm import GRIP, ArmController, ArmParams, Hand, arm_xml
+from knotasp.sim.world import ROPE, RopeWorld, WorldParams
 
 from knotasp.drawing import Drawing
 
@@ -25,11 +19,7 @@ class ArmWorld(RopeWorld):
     def __init__(self, params: WorldParams) -> None:
         self.arm_params = ArmParams(rope=ROPE, rope_vertices=params.vertices, rope_radius=params.radius)
         arm = arm_xml(self.arm_params)
-        super().__init__(params, (arm.worldbody,), (arm.actuator,))
-        self.model = mujoco.MjModel.from_xml_string(add_sections(build_mjcf(params, self.bodies, self.actuators), arm))
-        self.data = mujoco.MjData(self.model)
-        self._slides = self._vertex_joints()
-        mujoco.mj_forward(self.model, self.data)
+        super().__init__(params, (arm.worldbody,), (arm.actuator,), arm.sections())
         self.steps = 0  # physics steps taken, for sim_seconds
         self.controller = ArmController(self.model, self.data, step_fn=self._step)
         self.hand = Hand(self.arm_params)

@@ -12,9 +12,8 @@ Inverse kinematics is damped least squares on :func:`mujoco.mj_jacSite`; the con
 Cartesian paths with joint-space position targets and never writes the arm's ``qpos`` while
 running.
 
-The pieces are MJCF snippets (:class:`ArmXML`) for the rope world's ``build_mjcf``; its current
-signature takes worldbody and actuator snippets only, so :func:`add_sections` puts the
-``<equality>`` and ``<contact>`` snippets into the finished document.
+The pieces are MJCF snippets (:class:`ArmXML`) for the rope world's ``build_mjcf``: the body
+tree, the actuators, and the ``<equality>`` (grasp constraints) and ``<contact>`` sections.
 """
 
 from __future__ import annotations
@@ -93,6 +92,11 @@ class ArmXML:
     actuator: str
     equality: str
     contact: str
+
+    def sections(self) -> tuple[str, ...]:
+        """The top-level ``<equality>`` and ``<contact>`` sections (``build_mjcf``'s ``sections``)."""
+        return tuple(f"<{tag}>{body}</{tag}>" for tag, body in (("equality", self.equality),
+                                                               ("contact", self.contact)) if body)
 
 
 def vertex_body(params: ArmParams, i: int) -> str:
@@ -178,14 +182,6 @@ def arm_xml(params: ArmParams | None = None) -> ArmXML:
         for i in free_vertices(p)
     )
     return ArmXML(worldbody=worldbody, actuator=actuator, equality=equality, contact="")
-
-
-def add_sections(xml: str, arm: ArmXML) -> str:
-    """Insert the arm's ``<equality>`` and ``<contact>`` sections into a finished MJCF document."""
-    sections = (("equality", arm.equality), ("contact", arm.contact))
-    extra = "".join(f"<{tag}>{body}</{tag}>" for tag, body in sections if body)
-    head, tail = xml.rsplit("</mujoco>", 1)
-    return f"{head}{extra}</mujoco>{tail}"
 
 
 def scene_mjcf(arm: ArmXML, table_half: float = 0.4, timestep: float = 0.004) -> str:

@@ -115,8 +115,11 @@ def rope_xml(p: WorldParams) -> str:
     </body>"""
 
 
-def build_mjcf(p: WorldParams, bodies: tuple[str, ...] = (), actuators: tuple[str, ...] = ()) -> str:
-    """The whole scene; ``bodies`` are extra worldbody snippets, ``actuators`` extra actuators."""
+def build_mjcf(
+    p: WorldParams, bodies: tuple[str, ...] = (), actuators: tuple[str, ...] = (), sections: tuple[str, ...] = ()
+) -> str:
+    """The whole scene; ``bodies`` are extra worldbody snippets, ``actuators`` extra actuators,
+    ``sections`` extra top-level sections (e.g. the arm's ``<equality>`` grasp constraints)."""
     h = p.table_half
     return f"""<mujoco model="knotasp rope world">
   <compiler angle="radian"/>
@@ -134,7 +137,7 @@ def build_mjcf(p: WorldParams, bodies: tuple[str, ...] = (), actuators: tuple[st
     {rope_xml(p)}
     {"".join(bodies)}
   </worldbody>
-  <actuator>{"".join(actuators)}</actuator>
+  <actuator>{"".join(actuators)}</actuator>{"".join(sections)}
 </mujoco>"""
 
 
@@ -143,9 +146,11 @@ class RopeWorld:
     params: WorldParams = field(default_factory=WorldParams)
     bodies: tuple[str, ...] = ()
     actuators: tuple[str, ...] = ()
+    sections: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        self.model = mujoco.MjModel.from_xml_string(build_mjcf(self.params, self.bodies, self.actuators))
+        xml = build_mjcf(self.params, self.bodies, self.actuators, self.sections)
+        self.model = mujoco.MjModel.from_xml_string(xml)
         self.data = mujoco.MjData(self.model)
         self._renderer: mujoco.Renderer | None = None
         flex = 0

@@ -14,7 +14,6 @@ from knotasp.sim.arm import (  # noqa: E402
     ArmController,
     ArmParams,
     Hand,
-    add_sections,
     arm_xml,
     scene_mjcf,
     solve_ik,
@@ -95,7 +94,7 @@ def rope_run() -> dict[str, float | bool]:
     world = WorldParams()
     params = ArmParams(rope=ROPE, rope_vertices=world.vertices, rope_radius=world.radius)
     arm_snippets = arm_xml(params)
-    xml = add_sections(build_mjcf(world, (arm_snippets.worldbody,), (arm_snippets.actuator,)), arm_snippets)
+    xml = build_mjcf(world, (arm_snippets.worldbody,), (arm_snippets.actuator,), arm_snippets.sections())
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     data.mocap_pos[0] = [-0.38, 0.0, world.radius]  # the straight rope on the table, from x = -0.38
