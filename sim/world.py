@@ -36,7 +36,8 @@ class WorldParams:
     drag: float = 0.002  # N s/m on every vertex joint: settles the rope (elasticity damping
     #                      is refused with a mocap clamp by MuJoCo 4)
     mass: float = 0.04  # kg, whole rope
-    friction: float = 0.9
+    friction: float = 0.3  # rope on rope: a smooth cord slides over itself (a pair takes the larger value)
+    table_friction: float = 1.0  # rope on the table: a rubber mat holds what lies on it
     timestep: float = 0.004  # s; the discrete integrator is stable here and fast
     table_half: float = 0.4  # m, half side of the square table top
     camera_height: float = 0.8  # m above the table top
@@ -132,7 +133,7 @@ def build_mjcf(
   <worldbody>
     <light name="sun" pos="0 0 2" dir="0 0 -1" directional="true" diffuse="0.5 0.5 0.5" castshadow="false"/>
     <geom name="table" type="box" size="{h} {h} 0.02" pos="0 0 -0.02" rgba="0.93 0.93 0.9 1"
-          friction="{p.friction} 0.005 0.0001"/>
+          friction="{p.table_friction} 0.005 0.0001"/>
     <camera name="{CAMERA}" pos="0 0 {p.camera_height}" fovy="{p.camera_fovy}"/>
     {rope_xml(p)}
     {"".join(bodies)}
