@@ -4,8 +4,11 @@
 
 Runs the paper's states (fig1, overhand, fig7, bowknot) and seeded random states
 with 1..8 crossings; prints per-state lines and the rates: held (true ==
-requested), eye right (perceived == true), ambiguous count, time per perception
-frame (render + perceive) and the real-time factor of stepping.
+requested), eye right (perceived == true), ambiguous (no state, and where), wrong
+(a state that is not the true one: must stay 0), time per perception frame
+(render + perceive) and the real-time factor of stepping, also for the default
+0.8 m rope alone (states with up to 5 crossings; ``benchmarks/realtime.py`` times
+that rope more carefully).
 """
 
 from __future__ import annotations
@@ -13,12 +16,13 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from dataclasses import replace
 
 import numpy as np
 from knotasp.sim.eye import perceive
 from knotasp.sim.scene import drawing_for
 from knotasp.sim.truth import true_state
-from knotasp.sim.world import RopeWorld, sized_for
+from knotasp.sim.world import RopeWorld, WorldParams, sized_for
 
 from knotasp.drawing import DrawingError
 from knotasp.examples import resolve_state
@@ -28,9 +32,9 @@ from knotasp.random_states import random_curve_state
 PAPER = ("fig1", "overhand", "fig7", "bowknot")
 
 
-def run_one(name: str, state: State, settle: float, save: str | None = None) -> dict:
+def run_one(name: str, state: State, settle: float, save: str | None = None, base: WorldParams | None = None) -> dict:
     try:
-        drawing, params = drawing_for(state, sized_for(state.size))
+        drawing, params = drawing_for(state, sized_for(state.size, base))
     except DrawingError as why:
         return {"name": name, "held": False, "right": False, "ambiguous": [str(why)], "frame": 0.0, "rt": 0.0}
     world = RopeWorld(params)
@@ -45,8 +49,13 @@ def run_one(name: str, state: State, settle: float, save: str | None = None) -> 
         # The frames, for tuning the eye offline (the truth is for scoring only).
         cam = world.camera
         np.savez_compressed(
-            f"{save}/{name}.npz", rgb=rgb, depth=depth, position=cam.position, fovy=cam.fovy,
-            requested=state.relabelled().ascii(), true=truth.ascii(),
+            f"{save}/{name}.npz",
+            rgb=rgb,
+            depth=depth,
+            position=cam.position,
+            fovy=cam.fovy,
+            requested=state.relabelled().ascii(),
+            true=truth.ascii(),
         )
     world.close()
     return {
@@ -56,6 +65,7 @@ def run_one(name: str, state: State, settle: float, save: str | None = None) -> 
         "ambiguous": seen.ambiguous,
         "frame": frame,
         "rt": rt,
+        "default_rope": params == (base or WorldParams()),
         "requested": state.relabelled().ascii(),
         "true": truth.ascii(),
         "perceived": seen.state.ascii() if seen.state else None,
@@ -67,11 +77,15 @@ def summary(label: str, rows: list[dict]) -> str:
     held = sum(r["held"] for r in rows)
     right = sum(r["right"] for r in rows)
     amb = sum(bool(r["ambiguous"]) for r in rows)
+    wrong = sum(r.get("perceived") is not None and not r["right"] for r in rows)
     frame = np.mean([r["frame"] for r in rows if r["frame"] > 0])
-    rt = np.mean([r["rt"] for r in rows if r["rt"] > 0])
+    rt = [r["rt"] for r in rows if r["rt"] > 0]
+    default = [r["rt"] for r in rows if r["rt"] > 0 and r.get("default_rope")]
+    on_default = f" (default rope: mean {np.mean(default):.1f}, min {min(default):.1f})" if default else ""
     return (
         f"{label}: held {held}/{n} ({100 * held / n:.0f}%), eye right {right}/{n} ({100 * right / n:.0f}%), "
-        f"ambiguous {amb}, {frame * 1000:.0f} ms per perception frame, real-time factor {rt:.1f}"
+        f"ambiguous {amb}, wrong {wrong}, {frame * 1000:.0f} ms per perception frame, "
+        f"real-time factor mean {np.mean(rt):.1f} min {min(rt):.1f}{on_default}"
     )
 
 
@@ -80,16 +94,18 @@ def main() -> None:
     parser.add_argument("--random", type=int, default=50)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--settle", type=float, default=2.0)
+    parser.add_argument("--timestep", type=float, help="try another timestep than WorldParams' (for evaluation)")
     parser.add_argument("--save", metavar="DIR", help="save every frame (rgb, depth, camera, truth) as DIR/<name>.npz")
     args = parser.parse_args()
     if args.save:
         os.makedirs(args.save, exist_ok=True)
-    paper = [run_one(name, resolve_state(name), args.settle, args.save) for name in PAPER]
+    base = replace(WorldParams(), timestep=args.timestep) if args.timestep else WorldParams()
+    paper = [run_one(name, resolve_state(name), args.settle, args.save, base) for name in PAPER]
     rng = np.random.default_rng(args.seed)
     randoms = []
     for k in range(args.random):
         n = 1 + k % 8
-        randoms.append(run_one(f"random{k}({n})", random_curve_state(n, rng).state, args.settle, args.save))
+        randoms.append(run_one(f"random{k}({n})", random_curve_state(n, rng).state, args.settle, args.save, base))
     for r in paper + randoms:
         flag = "ok " if r["held"] and r["right"] else "BAD"
         print(f"{flag} {r['name']:>14}: held={r['held']} eye={r['right']} rt={r['rt']:.1f} {r['ambiguous'] or ''}")

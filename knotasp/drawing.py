@@ -91,6 +91,62 @@ class Drawing:
         return np.interp(self.arc, arcs, values, left=0.0, right=0.0)
 
 
+def crossing_heights(
+    xy: np.ndarray, guide: np.ndarray, lift: float, step: float, pinned: int = 2
+) -> tuple[np.ndarray, float]:
+    """Heights of the vertices of a polyline (a rope's vertices, ``xy`` (n, 2)) that lift every
+    upper strand by at least ``lift`` over the lower one *where they cross*, change by at most
+    ``step`` from one vertex to the next and are as low as possible (0 = on the table; the
+    first ``pinned`` vertices stay there: the clamp holds them). ``guide`` (n,) says which
+    strand is upper at each crossing: the one higher there.
+
+    A rope edge is straight, so at a crossing the heights of the two vertices of each edge
+    count, interpolated; lifting only the drawn curve's crossing point (``Drawing.heights``)
+    leaves an edge that crosses off its middle short of the lift, and the rope starts with
+    its strands inside each other. Solved as a linear programme in which a steeper step
+    (near the clamp, or between crowded crossings) costs more than lifting, and a shortfall
+    of lift far more; returns the heights and the largest shortfall (0: every crossing has
+    its lift).
+    """
+    from scipy.optimize import linprog  # the sim extra (like networkx above)
+
+    n = len(xy)
+    hits = self_intersections(xy)
+    if not hits or lift <= 0:
+        return np.zeros(n), 0.0
+    k, e = len(hits), n - 1
+    # Variables: n heights, k shortfalls of lift, e steepenings of a step (all >= 0).
+    width = n + k + e
+    rows = []
+    for c, (s, t, _) in enumerate(hits):
+        z_s, z_t = _interpolation_row(n, s), _interpolation_row(n, t)
+        up, low = (z_s, z_t) if np.dot(z_s, guide) > np.dot(z_t, guide) else (z_t, z_s)
+        row = np.zeros(width)
+        row[:n] = low - up  # z_low - z_up - shortfall <= -lift
+        row[n + c] = -1.0
+        rows.append(row)
+    i = np.arange(e)
+    slope = np.zeros((2 * e, width))
+    slope[i, i], slope[i, i + 1], slope[i, n + k + i] = 1.0, -1.0, -1.0  # z_i - z_i+1 - steep_i <= step
+    slope[e + i, i], slope[e + i, i + 1], slope[e + i, n + k + i] = -1.0, 1.0, -1.0
+    a_ub = np.vstack([np.array(rows), slope])
+    b_ub = np.concatenate([np.full(k, -lift), np.full(2 * e, step)])
+    cost = np.concatenate([np.ones(n), np.full(k, 100.0 * n), np.full(e, 3.0 * n)])
+    bounds = [(0.0, 0.0)] * min(pinned, n) + [(0.0, None)] * (width - min(pinned, n))
+    result = linprog(cost, A_ub=a_ub, b_ub=b_ub, bounds=bounds, method="highs")
+    if not result.success:
+        raise DrawingError(f"no rope heights for the crossings: {result.message}")
+    return np.clip(result.x[:n], 0.0, None), float(result.x[n : n + k].max())
+
+
+def _interpolation_row(n: int, parameter: float) -> np.ndarray:
+    """Weights of the vertices whose linear interpolation is the polyline at ``parameter``."""
+    i = min(int(np.floor(parameter)), n - 2)
+    row = np.zeros(n)
+    row[i], row[i + 1] = 1.0 - (parameter - i), parameter - i
+    return row
+
+
 # --- combinatorial drawing -------------------------------------------------------------
 
 
@@ -183,9 +239,7 @@ def _windings(points: np.ndarray, rings: np.ndarray) -> tuple[np.ndarray, float]
     )
 
 
-def _keeps_rotation(
-    points: np.ndarray, rings: list[np.ndarray], windings: list[np.ndarray], least: float
-) -> bool:
+def _keeps_rotation(points: np.ndarray, rings: list[np.ndarray], windings: list[np.ndarray], least: float) -> bool:
     for ring, winding in zip(rings, windings):
         turns, smallest = _windings(points, ring)
         if np.any(turns != winding) or smallest < least:
@@ -646,8 +700,7 @@ def plot_rope(ax, drawing: Drawing | None, labels: bool = True, small: bool = Fa
     for crossing in crossings:
         # The upper strand near the crossing, drawn again over a white halo: the gap.
         near = np.abs(arc - drawing.arc_at(crossing.upper_at) * 1000.0) < 12.0
-        ax.plot(points[near, 0], points[near, 1], color="white", linewidth=2.2 * width, solid_capstyle="butt",
-                zorder=2)
+        ax.plot(points[near, 0], points[near, 1], color="white", linewidth=2.2 * width, solid_capstyle="butt", zorder=2)
         ax.plot(points[near, 0], points[near, 1], **rope, zorder=3)
         if labels:
             sign = "+" if crossing.sign > 0 else "-"

@@ -17,7 +17,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # no screen on these machines
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from knotasp.drawing import Drawing, resample, rope_length_for  # noqa: E402
+from knotasp.drawing import Drawing, arc_length, crossing_heights, resample, rope_length_for  # noqa: E402
 
 ROPE = "rope"
 CAMERA = "top"
@@ -36,8 +36,9 @@ class WorldParams:
     drag: float = 0.002  # N s/m on every vertex joint: settles the rope (elasticity damping
     #                      is refused with a mocap clamp by MuJoCo 4)
     mass: float = 0.04  # kg, whole rope
-    friction: float = 0.3  # rope on rope: a smooth cord slides over itself (a pair takes the larger value)
-    table_friction: float = 1.0  # rope on the table: a rubber mat holds what lies on it
+    friction: float = 0.9  # rope on rope (a contact pair takes the larger of its two values)
+    table_friction: float = 0.9  # rope on the table; 0.3 on rope with 1.0 on the table was tried
+    #                              for the runner and made its pulls turn crossings over (docs/runner.md)
     timestep: float = 0.004  # s; the discrete integrator is stable here and fast
     table_half: float = 0.4  # m, half side of the square table top
     camera_height: float = 0.8  # m above the table top
@@ -124,7 +125,7 @@ def build_mjcf(
     h = p.table_half
     return f"""<mujoco model="knotasp rope world">
   <compiler angle="radian"/>
-  <option timestep="{p.timestep}" integrator="discrete" gravity="0 0 -9.81"/>
+  <option timestep="{p.timestep}" integrator="discrete" cone="elliptic" gravity="0 0 -9.81"/>
   <visual>
     <global offwidth="{p.image_size}" offheight="{p.image_size}"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.4 0.4 0.4" specular="0 0 0"/>
@@ -181,14 +182,32 @@ class RopeWorld:
         return self.data.flexvert_xpos[self._vert0 : self._vert0 + self._nvert].copy()
 
     def lay(self, drawing: Drawing, settle: float = 0.0) -> None:
-        """Put the rope on the drawn curve, upper strands lifted over the crossings, and let it settle."""
+        """Put the rope on the drawn curve, upper strands lifted over the crossings, and let it settle.
+
+        The lift is decided on the rope's own vertices (:func:`knotasp.drawing.crossing_heights`):
+        each edge is straight, so an upper edge must be lifted at both its vertices, or the
+        strands start inside each other and the first steps throw them apart (crowded 7 and 8
+        crossing states blew up so)."""
         p = self.params
         mujoco.mj_resetData(self.model, self.data)
         lift = p.lift if p.lift is not None else 2.2 * p.radius
-        # Ramps span at least 2.5 rope edges, so the lift shows at the vertices.
-        ramp = max(6 * p.radius, 2.5 * p.length / (p.vertices - 1))
-        curve = np.column_stack([drawing.points, drawing.heights(lift, width=ramp)])
-        target = chord_walk(curve, p.vertices, p.length / (p.vertices - 1))
+        edge = p.length / (p.vertices - 1)
+        # Ramps span at least 2.5 rope edges: the slope a soft rope takes lying over another.
+        ramp = max(6 * p.radius, 2.5 * edge)
+        flat, at = chord_walk(drawing.points, p.vertices, edge, arcs=True)
+        # The drawing's own lift (at its crossing points) says which strand is upper.
+        guide = np.interp(at, drawing.arc, drawing.heights(lift, width=ramp))
+        for _ in range(8):
+            z, _ = crossing_heights(flat, guide, lift, step=lift * edge / ramp)
+            # Sloped edges reach less far across the table: walk again with the horizontal
+            # part of each edge, and again lift for where the vertices then fall.
+            across = np.sqrt(np.clip(edge**2 - np.diff(z) ** 2, (0.1 * edge) ** 2, None))
+            moved, at = chord_walk(drawing.points, p.vertices, across, arcs=True)
+            done = np.abs(moved - flat).max() < 1e-5
+            flat = moved
+            if done:
+                break
+        target = np.column_stack([flat, z])
         target[:, 2] += p.radius
         self.data.mocap_pos[0] = target[0]
         self.data.mocap_quat[0] = quat = _quat_x_to(target[1] - target[0])
@@ -229,23 +248,32 @@ class RopeWorld:
             self._renderer = None
 
 
-def chord_walk(curve: np.ndarray, count: int, edge: float) -> np.ndarray:
-    """``count`` points along ``curve``, each exactly ``edge`` (straight line) from the last.
+def chord_walk(curve: np.ndarray, count: int, edge: float | np.ndarray, arcs: bool = False):
+    """``count`` points along ``curve``, each exactly ``edge`` (straight line) from the last
+    (``edge`` may also give each of the ``count - 1`` steps its own length); with ``arcs``,
+    also the arc length along ``curve`` at each point, as ``(points, arcs)``.
 
     Equal arc steps would give shorter chords on bends; the rope's length constraints
     would then snap them back at the first step, violently on tight loops. Past the end
     of the curve the rope goes on straight.
     """
+    steps = np.broadcast_to(np.asarray(edge, dtype=float), (count - 1,))
     dense = resample(curve, max(20 * count, len(curve)))
-    points = [dense[0]]
+    spacing = arc_length(curve)[-1] / (len(dense) - 1)
+    points, at = [dense[0]], [0.0]
     k = 0
-    for _ in range(count - 1):
+    ended = False
+    for edge in steps:
         far = np.linalg.norm(dense[k:] - points[-1], axis=1) >= edge
-        hit = int(np.argmax(far)) + k if far.any() else None
-        if hit is None:
+        if ended or not far.any():
+            # Once past the end, straight on for good (searching the curve again from a point
+            # beyond it would step back onto the curve and lay the tail over itself).
+            ended = True
             direction = dense[-1] - dense[-2]
             points.append(points[-1] + edge * direction / np.linalg.norm(direction))
+            at.append(at[-1] + edge)
             continue
+        hit = int(np.argmax(far)) + k
         # Refine between the last point inside and the first outside the sphere.
         a, b = dense[hit - 1], dense[hit]
         lo, hi = 0.0, 1.0
@@ -253,8 +281,9 @@ def chord_walk(curve: np.ndarray, count: int, edge: float) -> np.ndarray:
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if np.linalg.norm(a + mid * (b - a) - points[-1]) < edge else (lo, mid)
         points.append(a + hi * (b - a))
+        at.append((hit - 1 + hi) * spacing)
         k = hit
-    return np.array(points)
+    return (np.array(points), np.array(at)) if arcs else np.array(points)
 
 
 def _quat_x_to(direction: np.ndarray) -> np.ndarray:

@@ -5,7 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from knotasp.drawing import Drawing, DrawingError, draw_curve, draw_png, rope_length_for
+from knotasp.drawing import (
+    Drawing,
+    DrawingError,
+    crossing_heights,
+    draw_curve,
+    draw_png,
+    resample,
+    rope_length_for,
+)
 from knotasp.examples import resolve_state
 from knotasp.notation import State
 from knotasp.random_states import random_curve_state, self_intersections, state_of_curve
@@ -95,3 +103,37 @@ def test_rope_length_grows_with_crossings() -> None:
     lengths = [rope_length_for(n) for n in range(5, 12)]
     assert lengths == sorted(lengths)
     assert rope_length_for(8) == pytest.approx(1.25) and rope_length_for(11) == pytest.approx(1.43)
+
+
+def _height_at(z: np.ndarray, parameter: float) -> float:
+    i = min(int(np.floor(parameter)), len(z) - 2)
+    return float(z[i] + (parameter - i) * (z[i + 1] - z[i]))
+
+
+@pytest.mark.parametrize("name", ["overhand", "fig1"])
+def test_crossing_heights_lift_every_crossing_between_vertices(name: str) -> None:
+    # A rope of 1 cm straight edges: the upper edge must clear the lower one where they cross,
+    # wherever along the edges that is (the drawing's own lift, at its crossing points only, did not).
+    drawing = draw_curve(resolve_state(name))
+    xy = resample(drawing.points, 81)
+    guide = np.interp(np.linspace(0.0, drawing.arc[-1], 81), drawing.arc, drawing.heights(0.0066, width=0.025))
+    step = 0.0066 * 0.4
+    z, short = crossing_heights(xy, guide, lift=0.0066, step=step)
+    assert short == pytest.approx(0.0, abs=1e-9)
+    hits = self_intersections(xy)
+    assert len(hits) == resolve_state(name).size
+    for s, t, _ in hits:
+        upper, lower = (s, t) if _height_at(guide, s) > _height_at(guide, t) else (t, s)
+        assert _height_at(z, upper) - _height_at(z, lower) >= 0.0066 - 1e-9
+    assert np.abs(np.diff(z)).max() <= step + 1e-9
+    assert z[:2].tolist() == [0.0, 0.0] and z.min() >= 0.0  # the clamped edge lies on the table
+
+
+def test_crossing_heights_report_a_crossing_they_cannot_lift() -> None:
+    # The clamped first edge (held on the table) is meant to pass over a later strand: no lift
+    # is possible there, and that is reported rather than hidden.
+    xy = np.array([[0.0, 0.0], [0.01, 0.0], [0.02, 0.0], [0.02, 0.01], [0.005, 0.01], [0.005, -0.01]])
+    guide = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])  # the first edge is the upper strand
+    z, short = crossing_heights(xy, guide, lift=0.0066, step=0.0026)
+    assert short == pytest.approx(0.0066)
+    assert z.max() == pytest.approx(0.0)  # nothing is raised for nothing

@@ -16,7 +16,7 @@ pytest.importorskip("cv2")
 from knotasp.sim.eye import perceive  # noqa: E402
 from knotasp.sim.scene import scene_report  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
-from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
+from knotasp.sim.world import RopeWorld, WorldParams, chord_walk, sized_for  # noqa: E402
 
 from knotasp.drawing import draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
@@ -88,8 +88,7 @@ def test_occluded_rope_is_ambiguous() -> None:
     drawing = draw_curve(resolve_state("overhand"))
     x, y = drawing.crossings[1].position
     box = (
-        f'<geom type="box" size="0.03 0.03 0.005" pos="{x} {y} 0.1" rgba="0.5 0.5 0.5 1"'
-        ' contype="0" conaffinity="0"/>'
+        f'<geom type="box" size="0.03 0.03 0.005" pos="{x} {y} 0.1" rgba="0.5 0.5 0.5 1" contype="0" conaffinity="0"/>'
     )
     world = RopeWorld(bodies=(box,))
     world.lay(drawing, settle=0.5)
@@ -109,8 +108,6 @@ def test_cropped_view_is_ambiguous() -> None:
 
 
 def test_longer_rope_for_crowded_states() -> None:
-    from knotasp.sim.world import sized_for
-
     assert sized_for(5) == WorldParams()  # the paper's fig1 keeps the default rope
     lengths = [sized_for(n).length for n in range(5, 12)]
     assert lengths == sorted(lengths) and lengths[-1] == pytest.approx(1.43)
@@ -147,3 +144,50 @@ def test_rope_mostly_gone_is_ambiguous() -> None:
     seen = perceive(rgb, depth, world.camera)
     assert seen.state is None
     assert any("of rope in view" in why for why in seen.ambiguous), seen.ambiguous
+
+
+# A 7-crossing state of the benchmark (random46, seed 0) whose laid rope used to blow up
+# (QACC NaN): its strands started inside each other at the crossings.
+CROWDED = "1u+ 2u- 3l- 4u- 5l- 6l+ 7u+ 2l- 3u- 4l- 1l+ 5u- 6u+ 7l+"
+
+
+def self_penetration(world: RopeWorld) -> float:
+    """Deepest overlap (m, >= 0) of two rope elements in the world's current contacts."""
+    d = world.data
+    depths = [-d.contact[i].dist for i in range(d.ncon) if d.contact[i].geom[0] < 0 and d.contact[i].geom[1] < 0]
+    return max([0.0, *depths])
+
+
+@pytest.mark.parametrize("name", ["overhand", "fig1", CROWDED])
+def test_laid_rope_starts_clear_of_itself(name: str) -> None:
+    state = resolve_state(name)
+    params = sized_for(state.size)
+    world = RopeWorld(params)
+    world.lay(draw_curve(state, length=params.length))
+    v = world.vertices()
+    assert true_state(v) == state.relabelled()
+    # Every edge its rest length (no snap at the first step) and no strand inside another:
+    # each upper edge is lifted at both of its vertices, not only at the drawn crossing point.
+    edges = np.linalg.norm(np.diff(v, axis=0), axis=1)
+    assert np.allclose(edges, params.length / (params.vertices - 1), atol=1e-6)
+    assert self_penetration(world) < 1e-4
+
+
+def test_crowded_state_lays_stably_and_is_read() -> None:
+    report = scene_report(CROWDED, settle=2.0)
+    assert report["true"] == report["requested"]
+    assert report["perceived"] == report["true"], report["ambiguous"]
+
+
+def test_chord_walk_runs_straight_past_the_end_of_the_curve() -> None:
+    # A quarter circle shorter than the rope: the rest of the rope goes on straight, it must
+    # not step back onto the curve and lay the tail over itself (it once did).
+    angle = np.linspace(0.0, np.pi / 2, 200)
+    curve = 0.1 * np.column_stack([np.cos(angle), np.sin(angle)])
+    points, arcs = chord_walk(curve, 30, 0.01, arcs=True)
+    assert np.allclose(np.linalg.norm(np.diff(points, axis=0), axis=1), 0.01)
+    assert np.all(np.diff(arcs) > 0)
+    gaps = np.linalg.norm(points[:, None] - points[None], axis=2) + np.eye(len(points))
+    assert gaps.min() > 0.009  # no two vertices on top of each other
+    tail = points[-5:]
+    assert np.allclose(np.diff(tail, axis=0), tail[1] - tail[0])  # a straight line
