@@ -22,15 +22,20 @@ DEFAULT = Setting(("UO_I", "UO_II", "UO_IV"))
 
 PAPER_CASES = [
     ("fig1, Fig. 4 (shape/typed)", Problem(resolve_state("fig1"), EMPTY, DEFAULT)),
-    ("fig1 + AO_III (shape/typed)",
-     Problem(resolve_state("fig1"), EMPTY, Setting(("UO_I", "UO_II", "UO_IV", "AO_III")))),
-    ("overhand, one hand, left fixed",
-     Problem(resolve_state("overhand"), EMPTY, Setting(("UO_IV",), ("left",), True))),
+    (
+        "fig1 + AO_III (shape/typed)",
+        Problem(resolve_state("fig1"), EMPTY, Setting(("UO_I", "UO_II", "UO_IV", "AO_III"))),
+    ),
+    ("overhand, one hand, left fixed", Problem(resolve_state("overhand"), EMPTY, Setting(("UO_IV",), ("left",), True))),
     ("fig7 knotting (UO_I, UO_II, UO_IV)", Problem(EMPTY, resolve_state("fig7"), DEFAULT)),
-    ("bowknot tying, one hand (labels/pairs)",
-     Problem(EMPTY, resolve_state("bowknot"), Setting(("UO_IV",), one_hand=True), "labels", "pairs")),
-    ("bowknot tying, UO_II + UO_IV (labels/pairs)",
-     Problem(EMPTY, resolve_state("bowknot"), Setting(("UO_II", "UO_IV")), "labels", "pairs")),
+    (
+        "bowknot tying, one hand (labels/pairs)",
+        Problem(EMPTY, resolve_state("bowknot"), Setting(("UO_IV",), one_hand=True), "labels", "pairs"),
+    ),
+    (
+        "bowknot tying, UO_II + UO_IV (labels/pairs)",
+        Problem(EMPTY, resolve_state("bowknot"), Setting(("UO_II", "UO_IV")), "labels", "pairs"),
+    ),
 ]
 
 
@@ -64,14 +69,18 @@ def random_table(seeds: int, max_crossings: int) -> None:
             graph_s, explored, _, _ = timed(Problem(state, EMPTY, DEFAULT, "labels", "pairs"), False)
             if n <= 12:
                 solve_s, _, _, plans = timed(
-                    Problem(state, EMPTY, Setting(("UO_IV",)), "labels", "pairs", horizon=n), True)
+                    Problem(state, EMPTY, Setting(("UO_IV",)), "labels", "pairs", horizon=n), True
+                )
             else:
                 solve_s, plans = float("nan"), 0
             rows.append((atoms, rules, explored, graph_s, explored / graph_s, solve_s, plans))
         med = [statistics.median(col) for col in zip(*rows)]
         solve_cell = f"{med[5]:.2f}" if n <= 12 else "(2^n plans: skipped)"
-        print(f"| {n} | {med[0]:.0f} | {med[1]:.0f} | {med[2]:.0f} | {med[3]:.2f} | {med[4]:.0f} | "
-              f"{solve_cell} | {med[6]:.0f} |", flush=True)
+        print(
+            f"| {n} | {med[0]:.0f} | {med[1]:.0f} | {med[2]:.0f} | {med[3]:.2f} | {med[4]:.0f} | "
+            f"{solve_cell} | {med[6]:.0f} |",
+            flush=True,
+        )
 
 
 def main() -> None:

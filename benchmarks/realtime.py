@@ -2,7 +2,7 @@
 
     MUJOCO_GL=egl python benchmarks/realtime.py [--settle 2.0] [--random 15] [--seed 0] [--repeat 3] [--timestep S]
 
-The default rope is ``WorldParams()`` (0.8 m, 81 vertices, 4 ms steps), the rope every
+The default rope is ``WorldParams()`` (0.8 m, 81 vertices, 5 ms steps), the rope every
 state with up to 5 crossings is laid on. For the straight rope, the paper's fig1,
 overhand and fig7 and seeded random states with 1 to 5 crossings, the script lays
 the state and times ``RopeWorld.settle`` (one ``mj_step`` call, single thread) from

@@ -1,9 +1,9 @@
 """Success rates of the simulated demos over seeds, with randomised rope and start.
 
-Each trial draws the rope's stiffness (Young's modulus x0.7..1.4), friction (0.7..1.1) and
-length (0.76..0.84 m) from its seed, and the seed also bends the laid start by smooth noise
-(``runners.demos.noisy``).  Success is judged on the TRUE final state (simulator vertices),
-as well as the perceived one.
+Each trial draws the rope's stiffness (Young's modulus x0.7..1.4), its friction on itself
+(0.7..1.1) and on the table (0.7..1.1), and its length (0.76..0.84 m) from its seed, and the
+seed also bends the laid start by smooth noise (``runners.demos.noisy``).  Success is judged on
+the TRUE final state (simulator vertices), as well as the perceived one.
 
     python benchmarks/trials.py ravel overhand --trials 20 --workers 2
     python benchmarks/trials.py tie fig7 --trials 20 --json /tmp/tie.json
@@ -34,6 +34,7 @@ def trial_params(seed: int) -> WorldParams:
         base,
         young=base.young * float(rng.uniform(0.7, 1.4)),
         friction=float(rng.uniform(0.7, 1.1)),
+        table_friction=float(rng.uniform(0.7, 1.1)),
         length=float(rng.uniform(0.76, 0.84)),
     )
 
@@ -47,7 +48,8 @@ def one_trial(mode: str, state: str, seed: int) -> dict:
     except Exception as error:  # a crash is a failed trial, with its reason
         report = {"success": False, "message": f"{type(error).__name__}: {error}", "steps": [], "retries": 0,
                   "replans": 0, "wall_seconds": 0.0, "sim_seconds": 0.0, "final": None, "true_final": None}  # fmt: skip
-    report |= {"seed": seed, "young": params.young, "friction": params.friction, "length": params.length}
+    report |= {"seed": seed, "young": params.young, "friction": params.friction,
+               "table_friction": params.table_friction, "length": params.length}  # fmt: skip
     return report
 
 

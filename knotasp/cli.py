@@ -45,24 +45,36 @@ def _planning_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--goal", default="E_l-E_r", help="goal state or example name (default E_l-E_r)")
     p.add_argument("--horizon", type=_positive, default=12, help="longest plan, in steps (default 12)")
     p.add_argument("--ops", help=f"comma-separated operations (default {','.join(DEFAULT_OPS)})")
-    p.add_argument("--identity", choices=IDENTITIES,
-                   help="when two states are the same (default: shape; labels for knotting, so that "
-                        "dividing points keep their labels)")
+    p.add_argument(
+        "--identity",
+        choices=IDENTITIES,
+        help="when two states are the same (default: shape; labels for knotting, so that "
+        "dividing points keep their labels)",
+    )
     p.add_argument("--count", choices=COUNTS, default="typed", help="how transitions are counted")
     p.add_argument("--fix-left", action="store_true", help="the left end is clamped")
     p.add_argument("--fix-right", action="store_true", help="the right end is clamped")
     p.add_argument("--one-hand", action="store_true", help="one hand from the front: type-IV operations only")
-    p.add_argument("--encoding", metavar="FILE", action="append", default=[],
-                   help="also load your own ASP rules (a new operation, a constraint); repeatable")
+    p.add_argument(
+        "--encoding",
+        metavar="FILE",
+        action="append",
+        default=[],
+        help="also load your own ASP rules (a new operation, a constraint); repeatable",
+    )
     p.add_argument("--max-states", type=_positive, default=100_000, help="stop exploring beyond this many states")
-    p.add_argument("--best", action="store_true",
-                   help="one cheapest plan: fewest steps, then fewest changes of grasp side, then fewest Type-A grasps")
+    p.add_argument(
+        "--best",
+        action="store_true",
+        help="one cheapest plan: fewest steps, then fewest changes of grasp side, then fewest Type-A grasps",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--dot", metavar="FILE", help="also write the state graph as Graphviz DOT")
     p.add_argument("--png", metavar="FILE", help="also draw the state graph (levels by crossings, rope drawings)")
     p.add_argument("--svg", metavar="FILE", help="the same picture as SVG")
-    p.add_argument("--highlight-plan", metavar="N", type=_positive,
-                   help="draw plan N (as numbered by solve) bold in the picture")
+    p.add_argument(
+        "--highlight-plan", metavar="N", type=_positive, help="draw plan N (as numbered by solve) bold in the picture"
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -104,8 +116,7 @@ def _problem(args: argparse.Namespace) -> Problem:
     identity = args.identity or ("labels" if goal.size > start.size else "shape")
     setting = Setting(ops, fixed, args.one_hand, extra=tuple(args.encoding))
     setting.program()  # read the user's encodings now, so that a bad one is reported first
-    return Problem(start, goal, setting, identity, args.count,
-                   args.horizon, args.max_states, best=args.best)
+    return Problem(start, goal, setting, identity, args.count, args.horizon, args.max_states, best=args.best)
 
 
 def _progress() -> Callable[[str], None]:
@@ -127,8 +138,10 @@ def _run_planning(args: argparse.Namespace) -> int:
     if args.highlight_plan is not None:
         if args.highlight_plan > len(result.plans):
             count = len(result.plans)
-            raise UsageError(f"--highlight-plan {args.highlight_plan}: there {'is' if count == 1 else 'are'} "
-                             f"only {count} plan{'' if count == 1 else 's'}")
+            raise UsageError(
+                f"--highlight-plan {args.highlight_plan}: there {'is' if count == 1 else 'are'} "
+                f"only {count} plan{'' if count == 1 else 's'}"
+            )
         plan = result.plans[args.highlight_plan - 1]
     if args.dot:
         with open(args.dot, "w") as f:
@@ -152,8 +165,9 @@ def _simulator():
         from knotasp import drawing
         from knotasp.sim import scene
     except ImportError as error:
-        raise UsageError(f"this command needs the simulator extras ({error.name} is missing): "
-                         "pip install 'knotasp[sim]'") from None
+        raise UsageError(
+            f"this command needs the simulator extras ({error.name} is missing): pip install 'knotasp[sim]'"
+        ) from None
     return drawing, scene
 
 
@@ -194,17 +208,21 @@ def _run_simulate(args: argparse.Namespace) -> int:
         if not args.json or sys.stderr.isatty():
             print(message, file=sys.stderr, flush=True)
 
-    report = simulate(args.mode, resolve_state(args.state), fix_left=args.fix_left, seed=args.seed,
-                      video=args.video, progress=show)
+    report = simulate(
+        args.mode, resolve_state(args.state), fix_left=args.fix_left, seed=args.seed, video=args.video, progress=show
+    )
     if args.json:
         print(json.dumps(report, indent=1))
     else:
         for n, step in enumerate(report["steps"], start=1):
-            print(f"{n}. {step['op']}{tuple(step['crossings'])} {step.get('end') or ''}: "
-                  f"{step['from']} -> {step['to']}")
-        print(f"{'success' if report['success'] else 'FAILED'}: observed {report['final']}, "
-              f"true {report['true_final']}; {report['retries']} retries, {report['replans']} re-plans, "
-              f"{report['sim_seconds']:.0f} s simulated in {report['wall_seconds']:.0f} s")
+            print(
+                f"{n}. {step['op']}{tuple(step['crossings'])} {step.get('end') or ''}: {step['from']} -> {step['to']}"
+            )
+        print(
+            f"{'success' if report['success'] else 'FAILED'}: observed {report['final']}, "
+            f"true {report['true_final']}; {report['retries']} retries, {report['replans']} re-plans, "
+            f"{report['sim_seconds']:.0f} s simulated in {report['wall_seconds']:.0f} s"
+        )
         if args.video:
             print(f"video: {args.video}")
     return 0 if report["success"] else 1
@@ -219,8 +237,22 @@ def _run_patterns(args: argparse.Namespace) -> int:
 def _run_library(args: argparse.Namespace) -> int:
     rows = [(k, resolve_state(k.name)) for k in LIBRARY.values()]
     if args.json:
-        print(json.dumps([{"name": k.name, "state": s.ascii(), "paper": s.paper(), "crossings": s.size,
-                           "description": k.description, "source": k.source} for k, s in rows], indent=1))
+        print(
+            json.dumps(
+                [
+                    {
+                        "name": k.name,
+                        "state": s.ascii(),
+                        "paper": s.paper(),
+                        "crossings": s.size,
+                        "description": k.description,
+                        "source": k.source,
+                    }
+                    for k, s in rows
+                ],
+                indent=1,
+            )
+        )
         return 0
     width = max(len(k.name) for k, _ in rows)
     for knot, state in rows:

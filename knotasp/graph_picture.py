@@ -94,8 +94,9 @@ def render(
     bold = _plan_edges(graph, plan)
     on_plan = {i for edge in bold for i in edge}
     with tempfile.TemporaryDirectory() as folder:
-        dot = graphviz.Digraph(format=fmt, graph_attr={"rankdir": "TB", "nodesep": "0.25", "ranksep": "0.6",
-                                                       "fontname": "Helvetica"})
+        dot = graphviz.Digraph(
+            format=fmt, graph_attr={"rankdir": "TB", "nodesep": "0.25", "ranksep": "0.6", "fontname": "Helvetica"}
+        )
         dot.attr("node", shape="box", style="rounded", fontname="Helvetica", fontsize="14", margin="0.05")
         dot.attr("edge", fontname="Helvetica", fontsize="10", color="#555555", arrowsize="0.6")
         levels: dict[int, list[str]] = {}
@@ -105,8 +106,10 @@ def render(
             name = graph.name(i)
             colour = HIGHLIGHT if i in on_plan else "#333333"
             if _thumbnail(drawings[i], state.size <= 6, picture):
-                label = (f'<<TABLE BORDER="0" CELLSPACING="0"><TR><TD><IMG SRC="{picture}"/></TD></TR>'
-                         f'<TR><TD><B>{name}</B></TD></TR></TABLE>>')
+                label = (
+                    f'<<TABLE BORDER="0" CELLSPACING="0"><TR><TD><IMG SRC="{picture}"/></TD></TR>'
+                    f"<TR><TD><B>{name}</B></TD></TR></TABLE>>"
+                )
             else:
                 label = f"{name}\n{state.ascii()}"
             dot.node(name, label=label, color=colour, penwidth="3" if i in on_plan else "1")
@@ -118,9 +121,14 @@ def render(
                     level.node(name)
         for t in graph.transitions:
             highlighted = (t.source, t.target) in bold
-            dot.edge(graph.name(t.source), graph.name(t.target), label=str(t.step),
-                     color=HIGHLIGHT if highlighted else "#555555", penwidth="3" if highlighted else "1",
-                     fontcolor=HIGHLIGHT if highlighted else "#333333")
+            dot.edge(
+                graph.name(t.source),
+                graph.name(t.target),
+                label=str(t.step),
+                color=HIGHLIGHT if highlighted else "#555555",
+                penwidth="3" if highlighted else "1",
+                fontcolor=HIGHLIGHT if highlighted else "#333333",
+            )
         try:
             data = dot.pipe()
         except graphviz.ExecutableNotFound:

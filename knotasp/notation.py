@@ -110,9 +110,7 @@ def parse_tokens(text: str) -> list[Passage]:
 def _ascii_token(tok: str) -> Passage:
     match = _ASCII_TOKEN.match(tok)
     if not match:
-        raise NotationError(
-            f"cannot read token {tok!r}: expected <crossing><u|l><+|->, e.g. '3l+'"
-        )
+        raise NotationError(f"cannot read token {tok!r}: expected <crossing><u|l><+|->, e.g. '3l+'")
     label, part, sign = match.groups()
     if int(label) < 1:
         raise NotationError(f"cannot read token {tok!r}: crossing labels start at 1")
@@ -127,9 +125,7 @@ def _parse_paper(text: str) -> list[Passage]:
     for tok in tokens[1:-1]:
         match = _PAPER_TOKEN.match(tok)
         if not match:
-            raise NotationError(
-                f"cannot read token {tok!r}: expected C_<i>^{{u|l +|-}}, e.g. 'C_3^{{l+}}'"
-            )
+            raise NotationError(f"cannot read token {tok!r}: expected C_<i>^{{u|l +|-}}, e.g. 'C_3^{{l+}}'")
         _, label, part, sign = match.groups()
         if int(label) < 1:
             raise NotationError(f"cannot read token {tok!r}: crossing labels start at 1")

@@ -61,9 +61,7 @@ def parse_ops(text: str) -> tuple[str, ...]:
         if name not in OPERATIONS:
             inverses = {op.inverse: op.name for op in OPERATIONS.values()}
             hint = f" (give its uncrossing form {inverses[name]})" if name in inverses else ""
-            raise OperationError(
-                f"unknown operation {name!r}{hint}; known operations: {', '.join(OPERATIONS)}"
-            )
+            raise OperationError(f"unknown operation {name!r}{hint}; known operations: {', '.join(OPERATIONS)}")
     return tuple(sorted(set(names), key=lambda n: OPERATIONS[n].order))
 
 

@@ -31,12 +31,7 @@ def smooth_curve(control: np.ndarray, samples_per_span: int = 24) -> np.ndarray:
         p0, p1, p2, p3 = padded[i - 1 : i + 3]
         pieces.append(
             0.5
-            * (
-                2 * p1
-                + (-p0 + p2) * u
-                + (2 * p0 - 5 * p1 + 4 * p2 - p3) * u**2
-                + (-p0 + 3 * p1 - 3 * p2 + p3) * u**3
-            )
+            * (2 * p1 + (-p0 + p2) * u + (2 * p0 - 5 * p1 + 4 * p2 - p3) * u**2 + (-p0 + 3 * p1 - 3 * p2 + p3) * u**3)
         )
     pieces.append(control[-1][None, :])
     return np.vstack(pieces)

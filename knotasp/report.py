@@ -47,8 +47,15 @@ def plan_steps(graph: Graph, plan: Plan) -> list[dict]:
     steps = []
     for n, (step, a, b) in enumerate(zip(plan.steps, plan.states, plan.states[1:])):
         grasp = chosen_grasp(plan, n)
-        steps.append({**_step_json(step), "from": graph.name_of(a), "to": graph.name_of(b),
-                      "grasp": grasp.to_json(a) if grasp else None, "options": len(step.grasps)})
+        steps.append(
+            {
+                **_step_json(step),
+                "from": graph.name_of(a),
+                "to": graph.name_of(b),
+                "grasp": grasp.to_json(a) if grasp else None,
+                "options": len(step.grasps),
+            }
+        )
     return steps
 
 

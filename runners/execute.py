@@ -247,15 +247,17 @@ class Runner:
     def carry(self, at: np.ndarray, tangent: np.ndarray, now: Observation, path: list[np.ndarray], lift: float,
               record: StepRecord) -> None:  # fmt: skip
         """Grasp the rope seen ``now`` nearest ``at`` (fingers along ``tangent``), carry it through
-        the offsets ``path``, release it and rise."""
-        xy, top = now.snap(at)
-        z = max(top - self.world.params.radius, self.world.params.radius)
-        for _ in range(self.max_retries):
+        the offsets ``path``, release it and rise.
+
+        A miss means a pad came down on the rope (a bend or a strand close by leaves it outside
+        the gap): the hand rises and tries 1 and 2 cm either side along the rope."""
+        for shift in (0.0, 0.01, -0.01, 0.02, -0.02)[: self.max_retries]:
+            xy, top = now.snap(at + shift * tangent)
+            z = max(top - self.world.params.radius, self.world.params.radius)
             if self.world.pick(xy, float(np.arctan2(tangent[1], tangent[0])), z):
                 break
             record.retries += 1
-            self.say("grasp missed; trying again")
-            z = max(z - 0.002, self.world.params.radius)  # a rope pressed lower than it looked
+            self.say("grasp missed; trying beside it")
         else:
             raise StepFailed("the hand could not grasp the rope")
         self.world.carry(path, lift=lift)
@@ -313,16 +315,12 @@ class Runner:
                 carried += self.increment
                 pulled += move.length
             obs = self.look(caption, record, attempts=2)
-            if obs.state is None or obs.touching:
+            if obs.state is None:
                 # Mid-change (an end touching a strand, say) the eye may stay unsure: the rope
-                # slides along itself, so the last clear view still says where to hold it.  A
-                # reading that needed a touching end freed is good for where the rope is, not
-                # for deciding that the state changed.
+                # slides along itself, so the last clear view still says where to hold it.
                 unclear += 1
                 if unclear > 2 * self.max_retries:
                     raise StepFailed(f"{step}: the eye stayed unsure: {'; '.join(obs.ambiguous)}")
-                if obs.state == record.before:  # the same state: its geometry is the newer
-                    clear, pulled = obs, 0.0
                 continue
             clear, unclear, pulled = obs, 0, 0.0
             if obs.state != record.before:
@@ -368,6 +366,3 @@ class Runner:
             if self.between_steps is not None:
                 self.between_steps(self.world, len(result.steps))
                 obs = self.clear_look("after an outside event")
-
-
-

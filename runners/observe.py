@@ -70,18 +70,24 @@ class Observation:
         return self.skeleton[k, :2].copy(), float(self.skeleton[k, 2])
 
     def tangent(self, s: float, reach: float = 0.01) -> np.ndarray:
-        """Unit tangent (towards E_r) at arc ``s``, by a central difference over ``reach`` m."""
+        """Unit tangent (towards E_r) at arc ``s``, by a central difference over ``reach`` m.
+
+        Near an end (or past it) the difference is taken over the last 2 ``reach`` of rope."""
+        s = float(np.clip(s, reach, max(self.length - reach, reach)))
         d = self.point(s + reach) - self.point(s - reach)
         return d / (np.linalg.norm(d) + 1e-12)
 
 
-def _untouch(graph: eye.SkeletonGraph, width: float) -> eye.SkeletonGraph:
+def _untouch(graph: eye.SkeletonGraph, width: float, view: eye.View) -> eye.SkeletonGraph:
     """Free rope ends that touch another strand.
 
     A tip lying against a strand skeletonises as a T: a junction of three branches, and one
     loose end fewer than the rope's two.  For each missing end, the three-branch junction whose
     other two branches run straightest through it is taken as a strand with the tip against it:
-    the third branch (the stem of the T) gets a loose end there, and ``prune`` rejoins the two."""
+    the third branch (the stem of the T) gets a loose end there, and ``prune`` rejoins the two.
+    Only where the depth image shows one rope's height at the junction: a tip that has slid a
+    few millimetres under (or onto) the strand lifts it there, and that is a crossing."""
+    diameter = width * view.camera.metres_per_pixel
     loose = sum(end is None for s in graph.strands for end in s.ends)
     candidates = []
     for j in range(len(graph.junctions)):
@@ -96,6 +102,8 @@ def _untouch(graph: eye.SkeletonGraph, width: float) -> eye.SkeletonGraph:
     for straight, j, (k, side) in sorted(candidates)[: max(0, 2 - loose) * 3]:
         if j in used or straight > -0.5 or len(used) >= 2 - loose:
             continue
+        if _top_near(view, graph.junctions[j].centre, width) > 1.5 * diameter:
+            continue
         used.add(j)
         ends = list(strands[k].ends)
         ends[side] = None
@@ -103,6 +111,15 @@ def _untouch(graph: eye.SkeletonGraph, width: float) -> eye.SkeletonGraph:
     if not used:
         raise eye.Ambiguous("no touching rope end to free")
     return eye.prune(eye.SkeletonGraph(graph.junctions, strands), spur=0.75 * width, bridge=6.0 * width)
+
+
+def _top_near(view: eye.View, centre: np.ndarray, radius: float) -> float:
+    """Highest rope top (m) within ``radius`` pixels of the pixel ``centre`` (row, column)."""
+    h, w = view.depth.shape
+    r0, c0, k = int(round(centre[0])), int(round(centre[1])), int(np.ceil(radius))
+    rows, cols = np.mgrid[max(r0 - k, 0) : min(r0 + k + 1, h), max(c0 - k, 0) : min(c0 + k + 1, w)]
+    inside = (rows - centre[0]) ** 2 + (cols - centre[1]) ** 2 <= radius**2
+    return float(view.height(np.column_stack([rows[inside], cols[inside]])).max())
 
 
 def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[float]]:
@@ -146,7 +163,8 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
     except eye.Ambiguous as why:
         ambiguous, touching = (str(why),), True
         try:
-            traced, state = _read(rgb, depth, camera, _untouch)
+            view = eye.View(depth, camera, 1.0)
+            traced, state = _read(rgb, depth, camera, lambda graph, width: _untouch(graph, width, view))
         except eye.Ambiguous:
             return Observation(None, ambiguous, skeleton=skeleton)
     line, heights, arcs = _polyline(traced)

@@ -95,8 +95,9 @@ class ArmXML:
 
     def sections(self) -> tuple[str, ...]:
         """The top-level ``<equality>`` and ``<contact>`` sections (``build_mjcf``'s ``sections``)."""
-        return tuple(f"<{tag}>{body}</{tag}>" for tag, body in (("equality", self.equality),
-                                                               ("contact", self.contact)) if body)
+        return tuple(
+            f"<{tag}>{body}</{tag}>" for tag, body in (("equality", self.equality), ("contact", self.contact)) if body
+        )
 
 
 def vertex_body(params: ArmParams, i: int) -> str:

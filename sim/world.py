@@ -33,13 +33,11 @@ class WorldParams:
     vertices: int = 81  # rope points (edges of 1 cm keep small loops round)
     young: float = 2e4  # Pa; soft (a cord): 2e5 springs back ~1 cm in 2 s and blurs crossings, 2e6 undoes them
     poisson: float = 0.3
-    drag: float = 0.002  # N s/m on every vertex joint: settles the rope (elasticity damping
-    #                      is refused with a mocap clamp by MuJoCo 4)
     mass: float = 0.04  # kg, whole rope
     friction: float = 0.9  # rope on rope (a contact pair takes the larger of its two values)
     table_friction: float = 0.9  # rope on the table; 0.3 on rope with 1.0 on the table was tried
     #                              for the runner and made its pulls turn crossings over (docs/runner.md)
-    timestep: float = 0.004  # s; the discrete integrator is stable here and fast
+    timestep: float = 0.005  # s; stable here with the elliptic cone, and 5x real time with margin
     table_half: float = 0.4  # m, half side of the square table top
     camera_height: float = 0.8  # m above the table top
     camera_fovy: float = 42.0  # degrees: the view spans 0.61 m of table

@@ -27,8 +27,9 @@ def test_default_solve_is_fig4_with_111_plans(capsys):
 
 def test_console_script_on_a_fresh_install(tmp_path):
     script = Path(sys.executable).with_name("knotasp")  # installed next to this Python
-    done = subprocess.run([str(script), "solve", "--horizon", "12"], capture_output=True, text=True,
-                          check=True, cwd=tmp_path)  # away from the source tree
+    done = subprocess.run(
+        [str(script), "solve", "--horizon", "12"], capture_output=True, text=True, check=True, cwd=tmp_path
+    )  # away from the source tree
     assert "14 states, 32 transitions, 111 plans" in done.stdout
     bad = subprocess.run([str(script), "solve", "1u+"], capture_output=True, text=True, cwd=tmp_path)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
@@ -41,7 +42,9 @@ def test_solve_json_contract(capsys):
     assert data["counts"] == {"states": 14, "transitions": 32, "plans": 111}
     assert (data["identity"], data["count"]) == ("shape", "typed")
     assert data["states"][0] == {
-        "id": "S1", "state": "1u- 2l- 3l+ 4u+ 5u- 1l- 2u- 5l- 4l+ 3u+", "crossings": 5,
+        "id": "S1",
+        "state": "1u- 2l- 3l+ 4u+ 5u- 1l- 2u- 5l- 4l+ 3u+",
+        "crossings": 5,
         "paper": "E_l-C_1^{u-}-C_2^{l-}-C_3^{l+}-C_4^{u+}-C_5^{u-}-C_1^{l-}-C_2^{u-}-C_5^{l-}-C_4^{l+}-C_3^{u+}-E_r",
     }
     ids = {s["id"] for s in data["states"]}
@@ -68,7 +71,10 @@ def test_case_study_json(capsys):
     (plan,) = json.loads(out)["plans"]
     assert status == 0
     assert [(s["op"], s["crossings"], s["end"]) for s in plan["steps"]] == [
-        ("UO_IV", [3], "right"), ("UO_IV", [2], "right"), ("UO_IV", [1], "right")]
+        ("UO_IV", [3], "right"),
+        ("UO_IV", [2], "right"),
+        ("UO_IV", [1], "right"),
+    ]
 
 
 def test_knotting_prints_crossing_operations(capsys):

@@ -74,8 +74,7 @@ def test_mirror_image_and_end_give_the_same_patterns(operation):
     for state, _ in canonical_states(operation):
         for step, after in instances(operation, state):
             key = configuration_words(step, state, after)
-            found = {(g.type, target_words(g, step, state, after), g.side, g.motion)
-                     for g in parse_grasps(step.grasps)}
+            found = {(g.type, target_words(g, step, state, after), g.side, g.motion) for g in parse_grasps(step.grasps)}
             assert by_config.setdefault(key, found) == found, (key, str(step), state.ascii())
 
 
@@ -145,7 +144,7 @@ def test_one_hand_grasps_the_upper_part_at_the_crossing_from_the_front(text):
 def test_case_study_one_plan_front_grasps_on_the_upper_part():
     start = resolve_state("overhand")
     setting = Setting(("UO_IV",), fixed=("left",), one_hand=True)
-    (first, _), = successors(start, setting)
+    ((first, _),) = successors(start, setting)
     assert str(first) == "UO_IV(3,right)"
     found = plans(explore(start, setting).edges(), start, {EMPTY}, 12)
     assert len(found) == 1
@@ -213,8 +212,14 @@ def test_grasp_terms_and_json():
     grasp = Grasp.from_term("g(a,part(upper,seg(p(2,l),p(3,u))),front,across)")
     assert grasp == Grasp("a", "front", "across", segment=("p(2,l)", "p(3,u)"), part="upper")
     assert grasp.to_json(state) == {
-        "type": "a", "segment": ["2l-", "3u-"], "part": "upper", "position": 0.5,
-        "side": "front", "motion": "across", "cross": None, "sign": None,
+        "type": "a",
+        "segment": ["2l-", "3u-"],
+        "part": "upper",
+        "position": 0.5,
+        "side": "front",
+        "motion": "across",
+        "cross": None,
+        "sign": None,
     }
     terminal = Grasp.from_term("g(b,seg(p(3,u),er),either,along)")
     assert terminal.to_json(state)["segment"] == ["3u-", "E_r"]

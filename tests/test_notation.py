@@ -8,9 +8,7 @@ from knotasp.notation import NotationError, check_well_formed, parse_state, pars
 from knotasp.planar import PlanarMap, is_realizable
 from knotasp.solver import Setting
 
-FIG1_PAPER = (
-    "E_l-C_1^{u-}-C_2^{l-}-C_3^{l+}-C_4^{u+}-C_5^{u-}-C_1^{l-}-C_2^{u-}-C_5^{l-}-C_4^{l+}-C_3^{u+}-E_r"
-)
+FIG1_PAPER = "E_l-C_1^{u-}-C_2^{l-}-C_3^{l+}-C_4^{u+}-C_5^{u-}-C_1^{l-}-C_2^{u-}-C_5^{l-}-C_4^{l+}-C_3^{u+}-E_r"
 
 
 def test_paper_form_reads_as_the_ascii_form():

@@ -18,8 +18,19 @@ def test_draw_writes_a_png(tmp_path, capsys):
 
 def test_graph_png_and_svg_with_a_highlighted_plan(tmp_path, capsys):
     png, svg = tmp_path / "g.png", tmp_path / "g.svg"
-    args = ["graph", "overhand", "--one-hand", "--fix-left", "--png", str(png), "--svg", str(svg),
-            "--highlight-plan", "1", "--json"]
+    args = [
+        "graph",
+        "overhand",
+        "--one-hand",
+        "--fix-left",
+        "--png",
+        str(png),
+        "--svg",
+        str(svg),
+        "--highlight-plan",
+        "1",
+        "--json",
+    ]
     assert main(args) == 0
     data = json.loads(capsys.readouterr().out)
     assert "plans" not in data and data["counts"]["states"] == 4
@@ -32,8 +43,12 @@ def test_graph_png_and_svg_with_a_highlighted_plan(tmp_path, capsys):
 
 
 def test_highlight_plan_out_of_range_is_a_usage_error(tmp_path, capsys):
-    assert main(["graph", "overhand", "--one-hand", "--fix-left", "--png", str(tmp_path / "g.png"),
-                 "--highlight-plan", "2"]) == 2
+    assert (
+        main(
+            ["graph", "overhand", "--one-hand", "--fix-left", "--png", str(tmp_path / "g.png"), "--highlight-plan", "2"]
+        )
+        == 2
+    )
     assert "there is only 1 plan" in capsys.readouterr().err
 
 

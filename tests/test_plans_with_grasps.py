@@ -22,7 +22,10 @@ def test_case_study_grasps_the_upper_part_from_the_front(capsys):
     data = run_json(capsys, "solve", "overhand", "--one-hand", "--fix-left")
     (plan,) = data["plans"]
     assert [(s["op"], s["crossings"], s["end"]) for s in plan["steps"]] == [
-        ("UO_IV", [3], "right"), ("UO_IV", [2], "right"), ("UO_IV", [1], "right")]
+        ("UO_IV", [3], "right"),
+        ("UO_IV", [2], "right"),
+        ("UO_IV", [1], "right"),
+    ]
     for step in plan["steps"]:
         grasp, (crossing,) = step["grasp"], step["crossings"]
         assert grasp["side"] == "front" and grasp["position"] == 0.5
@@ -45,8 +48,15 @@ def test_fig7_one_handed_knotting_grasps_dividing_points(capsys):
     plan = by_order[(1, 2, 3)]
     for i, step in enumerate(plan["steps"], start=1):
         assert step["op"] == "CO_IV"
-        assert step["grasp"] == {"type": "b", "point": f"{i}u-", "position": None, "side": "front",
-                                 "motion": "across", "cross": f"{i}l-", "sign": -1}
+        assert step["grasp"] == {
+            "type": "b",
+            "point": f"{i}u-",
+            "position": None,
+            "side": "front",
+            "motion": "across",
+            "cross": f"{i}l-",
+            "sign": -1,
+        }
     dividing = {s["id"]: s["dividing"] for s in data["states"]}
     assert dividing["S0"] == "E_l-D_1^{l-}-D_2^{u-}-D_3^{l-}-D_1^{u-}-D_2^{l-}-D_3^{u-}-E_r"
     assert dividing[plan["steps"][0]["to"]] == "E_l-C_1^{l-}-D_2^{u-}-D_3^{l-}-C_1^{u-}-D_2^{l-}-D_3^{u-}-E_r"
@@ -60,8 +70,9 @@ def test_fig7_text_names_the_dividing_points(capsys):
 
 
 def test_bowknot_one_handed_tying_graph(capsys):
-    data = run_json(capsys, "solve", "E_l-E_r", "--goal", "bowknot", "--one-hand",
-                    "--identity", "labels", "--count", "pairs")
+    data = run_json(
+        capsys, "solve", "E_l-E_r", "--goal", "bowknot", "--one-hand", "--identity", "labels", "--count", "pairs"
+    )
     assert data["counts"] == {"states": 44, "transitions": 75, "plans": 2048}
     assert all(t["op"] == "CO_IV" for t in data["transitions"])
     assert all(s["grasp"]["side"] == "front" and s["grasp"]["point"] for p in data["plans"] for s in p["steps"])
@@ -85,10 +96,14 @@ def brute_force_cost(problem: Problem) -> tuple[int, int, int]:
 def test_best_plan_is_a_cheapest_plan_and_reports_its_cost(capsys):
     for args, problem in [
         (["solve", "fig1"], Problem(resolve_state("fig1"), EMPTY, Setting(("UO_I", "UO_II", "UO_IV")))),
-        (["solve", "overhand", "--fix-left"],
-         Problem(resolve_state("overhand"), EMPTY, Setting(("UO_I", "UO_II", "UO_IV"), ("left",)))),
-        (["solve", "E_l-E_r", "--goal", "figure-eight"],
-         Problem(EMPTY, resolve_state("figure-eight"), Setting(("UO_I", "UO_II", "UO_IV")), "labels")),
+        (
+            ["solve", "overhand", "--fix-left"],
+            Problem(resolve_state("overhand"), EMPTY, Setting(("UO_I", "UO_II", "UO_IV"), ("left",))),
+        ),
+        (
+            ["solve", "E_l-E_r", "--goal", "figure-eight"],
+            Problem(EMPTY, resolve_state("figure-eight"), Setting(("UO_I", "UO_II", "UO_IV")), "labels"),
+        ),
     ]:
         data = run_json(capsys, *args, "--best")
         (plan,) = data["plans"]

@@ -64,6 +64,9 @@ def test_every_plan_replays_to_its_goal(state):
 def test_union_of_plans_is_the_graph_when_it_has_no_cycle(state):
     explored = explore(state, UNCROSSING)  # uncrossing only: every step removes crossings
     horizon = state.size  # the longest plan removes one crossing per step
-    used = {(s, a, b) for p in plans(explored.edges(), state, {EMPTY}, horizon)
-            for s, a, b in zip(p.steps, p.states, p.states[1:])}
+    used = {
+        (s, a, b)
+        for p in plans(explored.edges(), state, {EMPTY}, horizon)
+        for s, a, b in zip(p.steps, p.states, p.states[1:])
+    }
     assert used == set(explored.edges())

@@ -55,8 +55,7 @@ def test_readme_command(command, shown, tmp_path):
     """Run as a user would, in a shell, with the installed ``knotasp`` first on the PATH."""
     write_readme_files(tmp_path)
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
-    done = subprocess.run(["bash", "-c", command], capture_output=True, text=True, cwd=tmp_path, env=env,
-                          timeout=1800)
+    done = subprocess.run(["bash", "-c", command], capture_output=True, text=True, cwd=tmp_path, env=env, timeout=1800)
     assert done.returncode == 0, done.stderr
     for line in shown.strip().splitlines():
         if command.split()[1] in ("solve", "graph", "library", "patterns", "scene") and line.strip():
