@@ -315,12 +315,16 @@ class Runner:
                 carried += self.increment
                 pulled += move.length
             obs = self.look(caption, record, attempts=2)
-            if obs.state is None:
+            if obs.state is None or obs.touching:
                 # Mid-change (an end touching a strand, say) the eye may stay unsure: the rope
-                # slides along itself, so the last clear view still says where to hold it.
+                # slides along itself, so the last clear view still says where to hold it.  A
+                # reading that needed a touching end freed is good for where the rope is, not
+                # for deciding that the state changed: in a tangle the freed "tip" may be none.
                 unclear += 1
                 if unclear > 2 * self.max_retries:
                     raise StepFailed(f"{step}: the eye stayed unsure: {'; '.join(obs.ambiguous)}")
+                if obs.state == record.before:  # the same state: its geometry is the newer
+                    clear, pulled = obs, 0.0
                 continue
             clear, unclear, pulled = obs, 0, 0.0
             if obs.state != record.before:
