@@ -39,12 +39,13 @@ def trial_params(seed: int) -> WorldParams:
     )
 
 
-def one_trial(mode: str, state: str, seed: int) -> dict:
+def one_trial(mode: str, state: str, seed: int, videos: str | None = None) -> dict:
     from knotasp.runners.demos import simulate
 
     params = trial_params(seed)
+    video = os.path.join(videos, f"{mode}_{state}_seed{seed}.gif") if videos else None
     try:
-        report = simulate(mode, resolve_state(state), fix_left=True, seed=seed, params=params)
+        report = simulate(mode, resolve_state(state), fix_left=True, seed=seed, params=params, video=video)
     except Exception as error:  # a crash is a failed trial, with its reason
         report = {"success": False, "message": f"{type(error).__name__}: {error}", "steps": [], "retries": 0,
                   "replans": 0, "wall_seconds": 0.0, "sim_seconds": 0.0, "final": None, "true_final": None}  # fmt: skip
@@ -75,12 +76,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=1, help="parallel processes (the machine has 2 cores)")
     parser.add_argument("--json", help="write every trial's report and the summary here")
+    parser.add_argument("--videos", metavar="DIR", help="save every trial's frames as DIR/<mode>_<state>_seed<N>.gif")
     args = parser.parse_args(argv)
     state = args.state or ("overhand" if args.mode == "ravel" else "fig7")
     seeds = range(args.first_seed, args.first_seed + args.trials)
     reports = []
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        futures = [pool.submit(one_trial, args.mode, state, seed) for seed in seeds]
+        futures = [pool.submit(one_trial, args.mode, state, seed, args.videos) for seed in seeds]
         for future in futures:
             r = future.result()
             reports.append(r)
