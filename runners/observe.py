@@ -139,10 +139,10 @@ def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[float]]:
     return xy, view.height(np.round(pixels).astype(int)), [float(arc[m]) for m in marks]
 
 
-def _skeleton(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> np.ndarray:
+def _skeleton(rgb: np.ndarray, view: eye.View) -> np.ndarray:
     """Centre-line pixels of the rope colour, even when the eye cannot read a state from them."""
     pixels = np.argwhere(skeletonize(eye.colour_mask(rgb, eye.ROPE_HSV)))
-    view = eye.View(depth, camera, 1.0)
+    camera = view.camera
     xy = camera.to_table(pixels[:, 1], pixels[:, 0], camera.position[2])[:, :2]
     return np.column_stack([xy, view.height(pixels)])
 
@@ -155,7 +155,8 @@ def _read(rgb: np.ndarray, depth: np.ndarray, camera: Camera, adjust=None) -> tu
 def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
     """The eye's reading; where it is unsure, the reading with a rope end that touches a
     strand freed first (``touching``)."""
-    skeleton = _skeleton(rgb, depth, camera)
+    view = eye.View(depth, camera, 1.0)  # for heights only: the width is the trace's business
+    skeleton = _skeleton(rgb, view)
     ambiguous: tuple[str, ...] = ()
     touching = False
     try:
@@ -163,7 +164,6 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
     except eye.Ambiguous as why:
         ambiguous, touching = (str(why),), True
         try:
-            view = eye.View(depth, camera, 1.0)
             traced, state = _read(rgb, depth, camera, lambda graph, width: _untouch(graph, width, view))
         except eye.Ambiguous:
             return Observation(None, ambiguous, skeleton=skeleton)

@@ -29,6 +29,12 @@ def random_state(seed: int):
     return random_curve_state(1 + seed % 8, np.random.default_rng(seed)).state
 
 
+def seen_by_camera(world: RopeWorld):
+    """What the eye reads from the world's camera now."""
+    rgb, depth = world.render()
+    return perceive(rgb, depth, world.camera)
+
+
 @pytest.mark.parametrize("name", ["fig1", "overhand"])
 def test_paper_scene(name: str, tmp_path) -> None:
     frame = tmp_path / "frame.png"
@@ -78,8 +84,7 @@ def test_shallow_crossing_is_ambiguous() -> None:
     # Laid flat (no lift) and not settled, both strands meet at one height.
     world = RopeWorld(WorldParams(lift=0.0))
     world.lay(draw_curve(resolve_state("overhand")))
-    rgb, depth = world.render()
-    seen = perceive(rgb, depth, world.camera)
+    seen = seen_by_camera(world)
     assert seen.state is None
     assert any("depth difference" in why for why in seen.ambiguous), seen.ambiguous
 
@@ -92,8 +97,7 @@ def test_occluded_rope_is_ambiguous() -> None:
     )
     world = RopeWorld(bodies=(box,))
     world.lay(drawing, settle=0.5)
-    rgb, depth = world.render()
-    seen = perceive(rgb, depth, world.camera)
+    seen = seen_by_camera(world)
     assert seen.state is None
     assert seen.ambiguous and "loose ends" in seen.ambiguous[0]
 
@@ -101,8 +105,7 @@ def test_occluded_rope_is_ambiguous() -> None:
 def test_cropped_view_is_ambiguous() -> None:
     world = RopeWorld(WorldParams(camera_fovy=8.0))
     world.lay(draw_curve(resolve_state("overhand")))
-    rgb, depth = world.render()
-    seen = perceive(rgb, depth, world.camera)
+    seen = seen_by_camera(world)
     assert seen.state is None
     assert seen.ambiguous
 
@@ -139,9 +142,8 @@ def test_rope_mostly_gone_is_ambiguous() -> None:
     # What a blown-up simulation leaves: the clamp and a stub of rope. No state is read from it.
     world = RopeWorld(WorldParams(length=0.1, vertices=11))
     world.lay(draw_curve(resolve_state("E_l-E_r"), length=0.1))
-    rgb, depth = world.render()
+    seen = seen_by_camera(world)
     world.close()
-    seen = perceive(rgb, depth, world.camera)
     assert seen.state is None
     assert any("of rope in view" in why for why in seen.ambiguous), seen.ambiguous
 
