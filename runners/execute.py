@@ -244,20 +244,26 @@ class Runner:
         path = [lower - 2 * self.near * ahead - start, lower + over * ahead - start]
         return Move(at, path, lift=0.06)
 
-    def carry(self, at: np.ndarray, tangent: np.ndarray, now: Observation, path: list[np.ndarray], lift: float,
+    def carry(self, clear: Observation, at: float, now: Observation, path: list[np.ndarray], lift: float,
               record: StepRecord) -> None:  # fmt: skip
-        """Grasp the rope seen ``now`` nearest ``at`` (fingers along ``tangent``), carry it through
-        the offsets ``path``, release it and rise.
+        """Grasp the rope at arc ``at`` of the ``clear`` view, where it is seen ``now`` (fingers
+        along the tangent), carry it through the offsets ``path``, release it and rise.
 
         A miss means a pad came down on the rope (a bend or a strand close by leaves it outside
-        the gap): the hand rises and tries 1 and 2 cm either side along the rope."""
-        for shift in (0.0, 0.01, -0.01, 0.02, -0.02)[: self.max_retries]:
-            xy, top = now.snap(at + shift * tangent)
+        the gap) and may have pushed it: the hand rises, looks again and tries 1 and 2 cm either
+        side along the rope (inwards only, at an end)."""
+        shifts = [d for d in (0.0, 0.01, -0.01, 0.02, -0.02) if 0.01 <= at + d <= clear.length - 0.01 or d == 0.0]
+        for k, shift in enumerate(shifts[: self.max_retries]):
+            if k > 0:
+                record.retries += 1
+                self.say("grasp missed; looking again and trying beside it")
+                seen = self.look("after a missed grasp", attempts=1)
+                now = seen if seen.skeleton is not None and len(seen.skeleton) else now
+            xy, top = now.snap(clear.point(at + shift))
+            tangent = clear.tangent(at + shift)
             z = max(top - self.world.params.radius, self.world.params.radius)
             if self.world.pick(xy, float(np.arctan2(tangent[1], tangent[0])), z):
                 break
-            record.retries += 1
-            self.say("grasp missed; trying beside it")
         else:
             raise StepFailed("the hand could not grasp the rope")
         self.world.carry(path, lift=lift)
@@ -281,28 +287,32 @@ class Runner:
         s = hi if right else lo
         if spot is not None:
             s = float(arcs[np.argmin([np.linalg.norm(clear.point(a) - spot) for a in arcs])])
-        at, tangent = clear.point(s), clear.tangent(s)
-        normal = _perpendicular(tangent)
+        at = clear.point(s)
+        normal = _perpendicular(clear.tangent(s))
         crowd = [int((np.linalg.norm(now.skeleton[:, :2] - (at + k * 0.012 * normal), axis=1) < 0.008).sum())
                  for k in (1, -1)]  # fmt: skip
         side = normal if crowd[0] <= crowd[1] else -normal
         self.say("pushing the end off the strand it lies against")
-        self.carry(at, tangent, now, [0.015 * side], 0.01, record)
+        self.carry(clear, s, now, [0.015 * side], 0.01, record)
         record.retries += 1
 
     # --- a step and a whole run ------------------------------------------------------------
 
-    def execute_step(self, step: Step, state: State, obs: Observation, caption: str) -> tuple[StepRecord, Observation]:
-        """Increments of ``step`` until the eye sees another state than ``state``."""
+    def execute_step(
+        self, step: Step, state: State, obs: Observation, caption: str, expected: State | None = None
+    ) -> tuple[StepRecord, Observation]:
+        """Increments of ``step`` until the eye sees another state than ``state`` (the plan
+        predicts ``expected``)."""
         record = StepRecord(step, obs.state)
         try:
-            return self._increments(step, state, obs, caption, record)
+            return self._increments(step, state, obs, caption, record, expected)
         except StepFailed as why:
             raise StepFailed(str(why), record) from why
 
     def _increments(
-        self, step: Step, state: State, obs: Observation, caption: str, record: StepRecord
+        self, step: Step, state: State, obs: Observation, caption: str, record: StepRecord, expected: State | None
     ) -> tuple[StepRecord, Observation]:
+        predicted = expected.relabelled() if expected is not None else None
         carried, pulled, unclear = 0.0, 0.0, 0
         clear = obs
         while carried < self.bound:
@@ -310,16 +320,18 @@ class Runner:
                 self.free_end(step, state, clear, obs, pulled, record)
             else:
                 move = self.move_for(step, state, clear, record.increments)
-                self.carry(clear.point(move.at), clear.tangent(move.at), obs, move.path, move.lift, record)
+                self.carry(clear, move.at, obs, move.path, move.lift, record)
                 record.increments += 1
                 carried += self.increment
                 pulled += move.length
             obs = self.look(caption, record, attempts=2)
-            if obs.state is None or obs.touching:
+            if obs.state is None or (obs.touching and (obs.state != predicted or self.reached(obs.state))):
                 # Mid-change (an end touching a strand, say) the eye may stay unsure: the rope
                 # slides along itself, so the last clear view still says where to hold it.  A
-                # reading that needed a touching end freed is good for where the rope is, not
-                # for deciding that the state changed: in a tangle the freed "tip" may be none.
+                # reading that needed a touching end freed is good for where the rope is; it
+                # decides that the state changed only if it is the plan's prediction, and never
+                # that the goal is reached: in a tangle the freed "tip" may be none, and the
+                # reading anything.
                 unclear += 1
                 if unclear > 2 * self.max_retries:
                     raise StepFailed(f"{step}: the eye stayed unsure: {'; '.join(obs.ambiguous)}")
@@ -359,7 +371,7 @@ class Runner:
             caption = f"step {len(result.steps) + 1}: {step}"
             self.say(f"{caption} on {obs.state.ascii()}")
             try:
-                record, obs = self.execute_step(step, plan.states[k], obs, caption)
+                record, obs = self.execute_step(step, plan.states[k], obs, caption, plan.states[k + 1])
             except StepFailed as why:
                 if why.record is not None:
                     result.steps.append(why.record)

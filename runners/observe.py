@@ -78,7 +78,7 @@ class Observation:
         return d / (np.linalg.norm(d) + 1e-12)
 
 
-def _untouch(graph: eye.SkeletonGraph, width: float, view: eye.View) -> eye.SkeletonGraph:
+def _untouch(graph: eye.SkeletonGraph, view: eye.View) -> eye.SkeletonGraph:
     """Free rope ends that touch another strand.
 
     A tip lying against a strand skeletonises as a T: a junction of three branches, and one
@@ -87,7 +87,7 @@ def _untouch(graph: eye.SkeletonGraph, width: float, view: eye.View) -> eye.Skel
     the third branch (the stem of the T) gets a loose end there, and ``prune`` rejoins the two.
     Only where the depth image shows one rope's height at the junction: a tip that has slid a
     few millimetres under (or onto) the strand lifts it there, and that is a crossing."""
-    diameter = width * view.camera.metres_per_pixel
+    width = view.width
     loose = sum(end is None for s in graph.strands for end in s.ends)
     candidates = []
     for j in range(len(graph.junctions)):
@@ -102,7 +102,7 @@ def _untouch(graph: eye.SkeletonGraph, width: float, view: eye.View) -> eye.Skel
     for straight, j, (k, side) in sorted(candidates)[: max(0, 2 - loose) * 3]:
         if j in used or straight > -0.5 or len(used) >= 2 - loose:
             continue
-        if _top_near(view, graph.junctions[j].centre, width) > 1.5 * diameter:
+        if not view.touch_only(graph.junctions[j].centre):
             continue
         used.add(j)
         ends = list(strands[k].ends)
@@ -111,15 +111,6 @@ def _untouch(graph: eye.SkeletonGraph, width: float, view: eye.View) -> eye.Skel
     if not used:
         raise eye.Ambiguous("no touching rope end to free")
     return eye.prune(eye.SkeletonGraph(graph.junctions, strands), spur=0.75 * width, bridge=6.0 * width)
-
-
-def _top_near(view: eye.View, centre: np.ndarray, radius: float) -> float:
-    """Highest rope top (m) within ``radius`` pixels of the pixel ``centre`` (row, column)."""
-    h, w = view.depth.shape
-    r0, c0, k = int(round(centre[0])), int(round(centre[1])), int(np.ceil(radius))
-    rows, cols = np.mgrid[max(r0 - k, 0) : min(r0 + k + 1, h), max(c0 - k, 0) : min(c0 + k + 1, w)]
-    inside = (rows - centre[0]) ** 2 + (cols - centre[1]) ** 2 <= radius**2
-    return float(view.height(np.column_stack([rows[inside], cols[inside]])).max())
 
 
 def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[float]]:
@@ -131,7 +122,8 @@ def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[float]]:
     marks = []  # index into the joined polyline of each passage's junction centre
     for p in seen.passages:
         pieces.append(graph.junctions[p.junction].centre[None, :])
-        marks.append(sum(len(x) for x in pieces) - 1)
+        if p.crossing:
+            marks.append(sum(len(x) for x in pieces) - 1)
         pieces.append(graph.leaving(p.exit))
     pixels = np.vstack(pieces)
     xy = np.stack([view.table_xy(rc) for rc in pixels.astype(float)])
@@ -164,7 +156,7 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
     except eye.Ambiguous as why:
         ambiguous, touching = (str(why),), True
         try:
-            traced, state = _read(rgb, depth, camera, lambda graph, width: _untouch(graph, width, view))
+            traced, state = _read(rgb, depth, camera, _untouch)
         except eye.Ambiguous:
             return Observation(None, ambiguous, skeleton=skeleton)
     line, heights, arcs = _polyline(traced)

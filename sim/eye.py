@@ -29,6 +29,9 @@ from knotasp.notation import Passage, State
 ROPE_HSV = ((0, 120, 60), (22, 255, 255))
 CLAMP_HSV = ((100, 120, 60), (130, 255, 255))
 MIN_HEIGHT_GAP = 0.0015  # m: upper and lower strands closer than this are not told apart
+# Rope diameters: where the rope top at a junction stays below this, no strand lies on another
+# there (one rope on the table is 1 diameter high, a crossing 2): the strands only touch.
+TOUCH_HEIGHT = 1.5
 # m: the project's ropes are 0.8 m or longer (a rig fact, like the clamp colour). Seen much
 # shorter, most of the rope is hidden, off the table or out of view, and what is seen says
 # nothing about the state (a simulation that blew up leaves the clamped stub only).
@@ -177,6 +180,7 @@ class Passage2D:
     junction: int
     entry: tuple[int, int]  # port the trace arrives by
     exit: tuple[int, int]  # port it leaves by
+    crossing: bool = True  # False where two strands only touch (no crossing in the state)
 
 
 def _pixel_xy(rows_cols: np.ndarray) -> np.ndarray:
@@ -245,8 +249,36 @@ def _pair_ports(
     return table
 
 
-def trace(graph: SkeletonGraph, start: int, pairing: dict[int, dict]) -> list[Passage2D]:
-    """Walk from the strand ``start`` (whose side 0 or 1 is a rope end) to the other rope end."""
+def touch_pairing(graph: SkeletonGraph, junction: int, reach: float) -> dict[tuple[int, int], tuple[int, int]] | None:
+    """Pair the four ports of a junction where two strands touch without crossing, or None.
+
+    Each strand comes in and leaves on its own side, so its two ports are neighbours in the
+    order round the junction (a crossing's alternate). Of the two such pairings the straighter
+    is taken, over the reach where the branches have parted, if it is clear-cut and bends less
+    than 60 degrees per strand; otherwise (strands meeting at an angle, as a crossing pressed
+    flat would) None, and the junction is read as a crossing."""
+    ports = graph.ports(junction)
+    reach = PAIR_REACHES[-1] * reach
+    dirs = {p: port_direction(graph, p, reach) for p in ports}
+    a, b, c, d = sorted(ports, key=lambda p: float(np.arctan2(dirs[p][1], dirs[p][0])))
+    options = sorted(
+        (float(dirs[p] @ dirs[q]) + float(dirs[r] @ dirs[t]), ((p, q), (r, t)))
+        for (p, q), (r, t) in (((a, b), (c, d)), ((a, d), (b, c)))
+    )
+    (bend, pairs), (runner_up, _) = options
+    if bend > -1.0 or runner_up - bend < PAIR_MARGIN:
+        return None
+    table = {}
+    for p, q in pairs:
+        table[p], table[q] = q, p
+    return table
+
+
+def trace(
+    graph: SkeletonGraph, start: int, pairing: dict[int, dict], touches: frozenset[int] = frozenset()
+) -> list[Passage2D]:
+    """Walk from the strand ``start`` (whose side 0 or 1 is a rope end) to the other rope end;
+    the passages through ``touches`` (junctions where strands only touch) are not crossings."""
     side = 0 if graph.strands[start].ends[0] is None else 1
     port = (start, side)
     passages: list[Passage2D] = []
@@ -257,7 +289,7 @@ def trace(graph: SkeletonGraph, start: int, pairing: dict[int, dict]) -> list[Pa
         if junction is None:
             break
         leave = pairing[junction][arrive]
-        passages.append(Passage2D(junction, arrive, leave))
+        passages.append(Passage2D(junction, arrive, leave, junction not in touches))
         port = leave
         used.add(leave[0])
         if len(passages) > 2 * len(graph.junctions):
@@ -357,6 +389,23 @@ class View:
         """Surface height above the table of each pixel (depth is along the optical axis)."""
         return self.camera.position[2] - self.depth[pixels[:, 0], pixels[:, 1]]
 
+    @property
+    def diameter(self) -> float:
+        """The rope's diameter in metres, from its width in the mask."""
+        return self.width * self.camera.metres_per_pixel
+
+    def top_near(self, centre: np.ndarray, radius: float) -> float:
+        """Highest rope top (m) within ``radius`` pixels of the pixel ``centre`` (row, column)."""
+        h, w = self.depth.shape
+        r0, c0, k = int(round(centre[0])), int(round(centre[1])), int(np.ceil(radius))
+        rows, cols = np.mgrid[max(r0 - k, 0) : min(r0 + k + 1, h), max(c0 - k, 0) : min(c0 + k + 1, w)]
+        inside = (rows - centre[0]) ** 2 + (cols - centre[1]) ** 2 <= radius**2
+        return float(self.height(np.column_stack([rows[inside], cols[inside]])).max())
+
+    def touch_only(self, centre: np.ndarray) -> bool:
+        """No strand lies on another at the junction ``centre``: the rope there is one rope high."""
+        return self.top_near(centre, self.width) < TOUCH_HEIGHT * self.diameter
+
 
 def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float:
     """How high the passage's strand is just beside the crossing: its top surface over the
@@ -381,6 +430,7 @@ def passage_direction(graph: SkeletonGraph, passage: Passage2D, reach: float) ->
 
 
 def read_state(view: View, graph: SkeletonGraph, passages: list[Passage2D]) -> tuple[State, tuple[SeenCrossing, ...]]:
+    passages = [p for p in passages if p.crossing]
     visits: dict[int, list[int]] = {}
     for i, p in enumerate(passages):
         visits.setdefault(p.junction, []).append(i)
@@ -480,12 +530,12 @@ def trace_rope(
     rgb: np.ndarray,
     depth: np.ndarray,
     camera: Camera,
-    adjust: Callable[[SkeletonGraph, float], SkeletonGraph] | None = None,
+    adjust: Callable[[SkeletonGraph, View], SkeletonGraph] | None = None,
 ) -> Trace:
     """Mask, skeleton, graph and the walk from E_l; raises :class:`Ambiguous`.
 
-    ``adjust`` may rework the pruned skeleton graph (given the rope width in
-    pixels) before the walk, e.g. to free a rope end that touches a strand."""
+    ``adjust`` may rework the pruned skeleton graph (given the view, which knows the rope
+    width) before the walk, e.g. to free a rope end that touches a strand."""
     rope, clamp = find_rope(rgb)
     skeleton = skeletonize(rope)
     width = float(rope.sum()) / max(int(skeleton.sum()), 1)
@@ -498,14 +548,19 @@ def trace_rope(
         )
     graph = prune(skeleton_graph(skeleton, merge=0.5 * width), spur=0.75 * width, bridge=6.0 * width)
     if adjust is not None:
-        graph = adjust(graph, width)
-    pairing = {
-        j: pair_ports(graph, j, 1.5 * width, view.where(junction.centre))
-        for j, junction in enumerate(graph.junctions)
-        if graph.ports(j)
-    }
+        graph = adjust(graph, view)
+    # Four branches with one rope's height between them, running on: strands touching, not crossing.
+    pairing, touches = {}, set()
+    for j, junction in enumerate(graph.junctions):
+        ports = graph.ports(j)
+        touch = touch_pairing(graph, j, 1.5 * width) if len(ports) == 4 and view.touch_only(junction.centre) else None
+        if touch is not None:
+            pairing[j] = touch
+            touches.add(j)
+        elif ports:
+            pairing[j] = pair_ports(graph, j, 1.5 * width, view.where(junction.centre))
     start = left_end(graph, clamp, width, view)
-    return Trace(view, graph, start, trace(graph, start, pairing))
+    return Trace(view, graph, start, trace(graph, start, pairing, frozenset(touches)))
 
 
 def perceive(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Perception:

@@ -18,8 +18,9 @@ from knotasp.sim.scene import scene_report  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
 from knotasp.sim.world import RopeWorld, WorldParams, chord_walk, sized_for  # noqa: E402
 
-from knotasp.drawing import draw_curve  # noqa: E402
+from knotasp.drawing import Drawing, draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.notation import State  # noqa: E402
 from knotasp.random_states import random_curve_state  # noqa: E402
 
 pytestmark = pytest.mark.sim
@@ -193,3 +194,20 @@ def test_chord_walk_runs_straight_past_the_end_of_the_curve() -> None:
     assert gaps.min() > 0.009  # no two vertices on top of each other
     tail = points[-5:]
     assert np.allclose(np.diff(tail, axis=0), tail[1] - tail[0])  # a straight line
+
+
+def test_strands_touching_are_not_a_crossing() -> None:
+    # A strand that comes back along the rope and touches it (an X in the mask, but one
+    # rope high there) is no crossing; the eye used to refuse it as "too shallow".
+    p = WorldParams()
+    gap, curve = 2 * p.radius, 3.0  # centre-line distance at the touch, m; 1/m
+    out = np.column_stack([np.linspace(-0.2, 0.15, 200), np.zeros(200)])
+    radius = 0.5 * (gap + curve * 0.15**2)
+    turn = np.linspace(-np.pi / 2, np.pi / 2, 60)[1:-1]
+    bend = np.column_stack([0.15 + radius * np.cos(turn), radius + radius * np.sin(turn)])
+    x = np.linspace(0.15, -0.3, 300)
+    points = np.vstack([out, bend, np.column_stack([x, gap + curve * x**2])])
+    world = RopeWorld(p)
+    world.lay(Drawing(State(()), points, (), p.radius, gap), settle=1.0)
+    assert true_state(world.vertices()) == State(())
+    assert seen_by_camera(world).state == State(())
