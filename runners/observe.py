@@ -113,13 +113,13 @@ def _untouch(graph: eye.SkeletonGraph, view: eye.View) -> eye.SkeletonGraph:
     return eye.prune(eye.SkeletonGraph(graph.junctions, strands), spur=0.75 * width, bridge=6.0 * width)
 
 
-def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[float]]:
+def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[int]]:
     """The trace as one polyline in table coordinates from E_l, the rope-top height along it,
-    and the arc length at every passage (its junction centre)."""
+    and the index in it of every crossing passage (its junction centre)."""
     graph, view = seen.graph, seen.view
     side = 0 if graph.strands[seen.start].ends[0] is None else 1
     pieces = [graph.leaving((seen.start, side))]
-    marks = []  # index into the joined polyline of each passage's junction centre
+    marks = []
     for p in seen.passages:
         pieces.append(graph.junctions[p.junction].centre[None, :])
         if p.crossing:
@@ -127,8 +127,7 @@ def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[float]]:
         pieces.append(graph.leaving(p.exit))
     pixels = np.vstack(pieces)
     xy = np.stack([view.table_xy(rc) for rc in pixels.astype(float)])
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
-    return xy, view.height(np.round(pixels).astype(int)), [float(arc[m]) for m in marks]
+    return xy, view.height(np.round(pixels).astype(int)), marks
 
 
 def _skeleton(rgb: np.ndarray, view: eye.View) -> np.ndarray:
@@ -159,8 +158,10 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
             traced, state = _read(rgb, depth, camera, _untouch)
         except eye.Ambiguous:
             return Observation(None, ambiguous, skeleton=skeleton)
-    line, heights, arcs = _polyline(traced)
-    return Observation(state, ambiguous, _smooth(line), tuple(arcs), heights, skeleton, touching)
+    line, heights, marks = _polyline(traced)
+    line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+    return Observation(state, ambiguous, line, tuple(float(arc[m]) for m in marks), heights, skeleton, touching)
 
 
 def _smooth(line: np.ndarray, window: int = 5) -> np.ndarray:
