@@ -15,6 +15,7 @@ says what and where (see :class:`Perception`).
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -249,29 +250,32 @@ def _pair_ports(
     return table
 
 
-def touch_pairing(graph: SkeletonGraph, junction: int, reach: float) -> dict[tuple[int, int], tuple[int, int]] | None:
-    """Pair the four ports of a junction where two strands touch without crossing, or None.
+def touch_pairings(graph: SkeletonGraph, junction: int, reach: float) -> list[dict[tuple[int, int], tuple[int, int]]]:
+    """The ways the four ports of a junction where no strand lies on another can pair up.
 
     Each strand comes in and leaves on its own side, so its two ports are neighbours in the
-    order round the junction (a crossing's alternate). Of the two such pairings the straighter
-    is taken, over the reach where the branches have parted, if it is clear-cut and bends less
-    than 60 degrees per strand; otherwise (strands meeting at an angle, as a crossing pressed
-    flat would) None, and the junction is read as a crossing."""
+    order round the junction (a crossing's alternate). Directions are taken where the branches
+    have parted. One pairing if it is clear-cut and bends less than 60 degrees per strand;
+    none if the junction looks like an X (a crossing pressed flat: read as a crossing, which
+    the depth check refuses); else both, and the trace decides (:func:`trace_rope`)."""
     ports = graph.ports(junction)
-    reach = PAIR_REACHES[-1] * reach
-    dirs = {p: port_direction(graph, p, reach) for p in ports}
+    dirs = {p: port_direction(graph, p, PAIR_REACHES[-1] * reach) for p in ports}
     a, b, c, d = sorted(ports, key=lambda p: float(np.arctan2(dirs[p][1], dirs[p][0])))
-    options = sorted(
-        (float(dirs[p] @ dirs[q]) + float(dirs[r] @ dirs[t]), ((p, q), (r, t)))
-        for (p, q), (r, t) in (((a, b), (c, d)), ((a, d), (b, c)))
+
+    def bend(pairs: tuple[tuple[tuple[int, int], tuple[int, int]], ...]) -> float:
+        return sum(float(dirs[p] @ dirs[q]) for p, q in pairs)
+
+    (straight, best), (_, other) = sorted(
+        ((bend(pairs), pairs) for pairs in (((a, b), (c, d)), ((a, d), (b, c)))), key=lambda o: o[0]
     )
-    (bend, pairs), (runner_up, _) = options
-    if bend > -1.0 or runner_up - bend < PAIR_MARGIN:
-        return None
-    table = {}
-    for p, q in pairs:
-        table[p], table[q] = q, p
-    return table
+    crossing = bend(((a, c), (b, d)))
+    if straight <= -1.0 and bend(other) - straight >= PAIR_MARGIN:
+        options = [best]
+    elif crossing <= -1.0 and straight - crossing >= PAIR_MARGIN:
+        options = []
+    else:
+        options = [best, other]
+    return [{p: q for pair in pairs for p, q in (pair, pair[::-1])} for pairs in options]
 
 
 def trace(
@@ -407,22 +411,43 @@ class View:
         return self.top_near(centre, self.width) < TOUCH_HEIGHT * self.diameter
 
 
+def port_height(view: View, graph: SkeletonGraph, port: tuple[int, int]) -> float | None:
+    """How high the port's strand is just beside its junction: its top surface over the first
+    rope width of skeleton beyond it (the junction region is where the other strand lies;
+    bridged shallow junctions are long, so measure from where the branches start, not from
+    the centre); None if that piece of rope is not seen."""
+    path = graph.leaving(port)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))]) if len(path) else np.zeros(0)
+    near = path[(arc >= 0.3 * view.width) & (arc <= 1.3 * view.width)]
+    return float(view.height(near).max()) if len(near) else None
+
+
 def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float:
-    """How high the passage's strand is just beside the crossing: its top surface over the
-    first rope width of skeleton beyond the junction, on both sides (the junction region
-    is where the other strand lies; bridged shallow junctions are long, so measure from
-    where the branches start, not from the centre)."""
-    heights = []
-    for port in (passage.entry, passage.exit):
-        path = graph.leaving(port)
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))]) if len(path) else np.zeros(0)
-        near = path[(arc >= 0.3 * view.width) & (arc <= 1.3 * view.width)]
-        if len(near):
-            heights.append(view.height(near).max())
+    """How high the passage's strand is just beside the crossing, on both sides."""
+    heights = [h for h in (port_height(view, graph, port) for port in (passage.entry, passage.exit)) if h is not None]
     if not heights:
         where = view.where(graph.junctions[passage.junction].centre)
         raise Ambiguous(f"crossing {where}: no visible rope beside it to measure")
     return float(np.mean(heights))
+
+
+def depth_pairing(view: View, graph: SkeletonGraph, junction: int, reach: float) -> dict | None:
+    """Pair a crossing's four ports by height where their directions cannot (a shallow
+    crossing, or strands bending in it): the upper strand's two branches rise to it, the lower
+    strand's lie flat. Only if the two high ones stand clear of the two low ones, and lie
+    opposite each other round the junction, as a crossing's strands alternate; else None."""
+    ports = graph.ports(junction)
+    heights = {p: port_height(view, graph, p) for p in ports}
+    if len(ports) != 4 or None in heights.values():
+        return None
+    low_a, low_b, high_a, high_b = sorted(ports, key=heights.get)
+    if heights[high_a] - heights[low_b] < MIN_HEIGHT_GAP:
+        return None
+    dirs = {p: port_direction(graph, p, PAIR_REACHES[-1] * reach) for p in ports}
+    around = sorted(ports, key=lambda p: float(np.arctan2(dirs[p][1], dirs[p][0])))
+    if abs(around.index(high_a) - around.index(high_b)) != 2:
+        return None
+    return {high_a: high_b, high_b: high_a, low_a: low_b, low_b: low_a}
 
 
 def passage_direction(graph: SkeletonGraph, passage: Passage2D, reach: float) -> np.ndarray:
@@ -549,18 +574,54 @@ def trace_rope(
     graph = prune(skeleton_graph(skeleton, merge=0.5 * width), spur=0.75 * width, bridge=6.0 * width)
     if adjust is not None:
         graph = adjust(graph, view)
-    # Four branches with one rope's height between them, running on: strands touching, not crossing.
-    pairing, touches = {}, set()
+    # Four branches with one rope's height between them: strands touching, not crossing.
+    choices, touches = {}, set()
     for j, junction in enumerate(graph.junctions):
         ports = graph.ports(j)
-        touch = touch_pairing(graph, j, 1.5 * width) if len(ports) == 4 and view.touch_only(junction.centre) else None
-        if touch is not None:
-            pairing[j] = touch
+        touch = touch_pairings(graph, j, 1.5 * width) if len(ports) == 4 and view.touch_only(junction.centre) else []
+        if touch:
+            choices[j] = touch
             touches.add(j)
         elif ports:
-            pairing[j] = pair_ports(graph, j, 1.5 * width, view.where(junction.centre))
+            try:
+                choices[j] = [pair_ports(graph, j, 1.5 * width, view.where(junction.centre))]
+            except Ambiguous:
+                by_height = depth_pairing(view, graph, j, 1.5 * width)
+                if by_height is None:
+                    raise
+                choices[j] = [by_height]
     start = left_end(graph, clamp, width, view)
-    return Trace(view, graph, start, trace(graph, start, pairing, frozenset(touches)))
+    return Trace(view, graph, start, _follow(view, graph, start, choices, frozenset(touches)))
+
+
+MAX_OPEN_TOUCHES = 3  # touches with two possible pairings tried together (2**3 walks at most)
+
+
+def _follow(
+    view: View, graph: SkeletonGraph, start: int, choices: dict[int, list[dict]], touches: frozenset[int]
+) -> list[Passage2D]:
+    """The walk from E_l; where touching strands pair up two ways, every combination is walked
+    and kept only if it covers the rope and can be read: all that remain must give one state."""
+    open_ = [j for j, options in choices.items() if len(options) > 1]
+    if len(open_) > MAX_OPEN_TOUCHES:
+        raise Ambiguous(f"{len(open_)} places where strands touch and could part two ways")
+    fixed = {j: options[0] for j, options in choices.items() if len(options) == 1}
+    walks, states, why = [], set(), None
+    for combination in itertools.product(*(choices[j] for j in open_)):
+        pairing = {**fixed, **dict(zip(open_, combination))}
+        try:
+            passages = trace(graph, start, pairing, touches)
+            states.add(read_state(view, graph, passages)[0])
+        except Ambiguous as error:
+            why = why or error
+            continue
+        walks.append(passages)
+    if not walks:
+        raise why
+    if len(states) > 1:
+        where = ", ".join(view.where(graph.junctions[j].centre) for j in open_)
+        raise Ambiguous(f"strands touching {where} can be followed in ways that read differently")
+    return walks[0]
 
 
 def perceive(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Perception:
