@@ -102,7 +102,7 @@ def _untouch(graph: eye.SkeletonGraph, view: eye.View) -> eye.SkeletonGraph:
     for straight, j, (k, side) in sorted(candidates)[: max(0, 2 - loose) * 3]:
         if j in used or straight > -0.5 or len(used) >= 2 - loose:
             continue
-        if not view.touch_only(graph.junctions[j].centre):
+        if not eye.only_touching(view, graph, j):
             continue
         used.add(j)
         ends = list(strands[k].ends)

@@ -30,8 +30,8 @@ from knotasp.notation import Passage, State
 ROPE_HSV = ((0, 120, 60), (22, 255, 255))
 CLAMP_HSV = ((100, 120, 60), (130, 255, 255))
 MIN_HEIGHT_GAP = 0.0015  # m: upper and lower strands closer than this are not told apart
-# Rope diameters: where the rope top at a junction stays below this, no strand lies on another
-# there (one rope on the table is 1 diameter high, a crossing 2): the strands only touch.
+# Where the rope top at a junction stays below this many times a single rope's top, no strand lies
+# on another there (one rope on the table is one diameter high, a crossing two): strands touch.
 TOUCH_HEIGHT = 1.5
 # m: the project's ropes are 0.8 m or longer (a rig fact, like the clamp colour). Seen much
 # shorter, most of the rope is hidden, off the table or out of view, and what is seen says
@@ -393,11 +393,6 @@ class View:
         """Surface height above the table of each pixel (depth is along the optical axis)."""
         return self.camera.position[2] - self.depth[pixels[:, 0], pixels[:, 1]]
 
-    @property
-    def diameter(self) -> float:
-        """The rope's diameter in metres, from its width in the mask."""
-        return self.width * self.camera.metres_per_pixel
-
     def top_near(self, centre: np.ndarray, radius: float) -> float:
         """Highest rope top (m) within ``radius`` pixels of the pixel ``centre`` (row, column)."""
         h, w = self.depth.shape
@@ -405,10 +400,6 @@ class View:
         rows, cols = np.mgrid[max(r0 - k, 0) : min(r0 + k + 1, h), max(c0 - k, 0) : min(c0 + k + 1, w)]
         inside = (rows - centre[0]) ** 2 + (cols - centre[1]) ** 2 <= radius**2
         return float(self.height(np.column_stack([rows[inside], cols[inside]])).max())
-
-    def touch_only(self, centre: np.ndarray) -> bool:
-        """No strand lies on another at the junction ``centre``: the rope there is one rope high."""
-        return self.top_near(centre, self.width) < TOUCH_HEIGHT * self.diameter
 
 
 def port_height(view: View, graph: SkeletonGraph, port: tuple[int, int]) -> float | None:
@@ -420,6 +411,17 @@ def port_height(view: View, graph: SkeletonGraph, port: tuple[int, int]) -> floa
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))]) if len(path) else np.zeros(0)
     near = path[(arc >= 0.3 * view.width) & (arc <= 1.3 * view.width)]
     return float(view.height(near).max()) if len(near) else None
+
+
+def only_touching(view: View, graph: SkeletonGraph, junction: int) -> bool:
+    """No strand lies on another at ``junction``: every branch lies flat beside it (one rope
+    high, like the lowest) and the rope top at its centre stays one rope high."""
+    heights = [port_height(view, graph, port) for port in graph.ports(junction)]
+    if None in heights:
+        return False
+    low = min(heights)
+    top = view.top_near(graph.junctions[junction].centre, view.width)
+    return max(heights) - low < MIN_HEIGHT_GAP and top < TOUCH_HEIGHT * low
 
 
 def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float:
@@ -578,7 +580,7 @@ def trace_rope(
     choices, touches = {}, set()
     for j, junction in enumerate(graph.junctions):
         ports = graph.ports(j)
-        touch = touch_pairings(graph, j, 1.5 * width) if len(ports) == 4 and view.touch_only(junction.centre) else []
+        touch = touch_pairings(graph, j, 1.5 * width) if len(ports) == 4 and only_touching(view, graph, j) else []
         if touch:
             choices[j] = touch
             touches.add(j)
