@@ -296,6 +296,28 @@ class Runner:
         self.carry(clear, s, now, [0.015 * side], 0.01, record)
         record.retries += 1
 
+    def bring_into_view(self, now: Observation, record: StepRecord) -> None:
+        """Draw rope that reaches the edge of the camera's view back in: the seen rope nearest
+        the edge is held 4 cm inside it and drawn towards the middle of the table."""
+        camera = self.world.camera
+        half = 0.5 * min(camera.width, camera.height) * camera.metres_per_pixel
+        xy = now.skeleton[:, :2] - camera.position[:2]
+        edge = np.abs(xy).max(axis=1)
+        inside = np.flatnonzero(edge < half - 0.04)
+        if not len(inside):
+            raise StepFailed("the rope is out of the camera's view")
+        k = inside[np.argmax(edge[inside])]
+        near = xy[np.linalg.norm(xy - xy[k], axis=1) < 0.01]
+        along = np.linalg.svd(near - near.mean(axis=0))[2][0]  # the rope's direction there
+        self.say("drawing the rope back into the camera's view")
+        z = max(float(now.skeleton[k, 2]) - self.world.params.radius, self.world.params.radius)
+        grasp = now.skeleton[k, :2]
+        if not self.world.pick(grasp, float(np.arctan2(along[1], along[0])), z):
+            raise StepFailed("the hand could not grasp the rope at the edge of the view")
+        self.world.carry([-0.12 * xy[k] / np.linalg.norm(xy[k])], lift=0.0)
+        self.world.let_go()
+        record.retries += 1
+
     # --- a step and a whole run ------------------------------------------------------------
 
     def execute_step(
@@ -316,7 +338,9 @@ class Runner:
         carried, pulled, unclear = 0.0, 0.0, 0
         clear = obs
         while carried < self.bound:
-            if unclear % 2 == 1 and step.op == "UO_IV":
+            if obs.out_of_view and obs.state is None:
+                self.bring_into_view(obs, record)
+            elif unclear % 2 == 1 and step.op == "UO_IV":
                 self.free_end(step, state, clear, obs, pulled, record)
             else:
                 move = self.move_for(step, state, clear, record.increments)

@@ -34,6 +34,7 @@ class Observation:
     heights: np.ndarray | None = None  # (k,) rope top surface above the table along ``line`` (depth image), m
     skeleton: np.ndarray | None = None  # (m, 3) every centre-line pixel seen: table x, y and rope top height
     touching: bool = False  # read only after freeing a rope end that touches a strand (see _untouch)
+    out_of_view: bool = False  # some rope reaches the edge of the image: part of it is not seen
 
     @property
     def arc(self) -> np.ndarray:
@@ -148,6 +149,8 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
     strand freed first (``touching``)."""
     view = eye.View(depth, camera, 1.0)  # for heights only: the width is the trace's business
     skeleton = _skeleton(rgb, view)
+    rope = eye.colour_mask(rgb, eye.ROPE_HSV)
+    out_of_view = bool(rope[0].any() or rope[-1].any() or rope[:, 0].any() or rope[:, -1].any())
     ambiguous: tuple[str, ...] = ()
     touching = False
     try:
@@ -157,11 +160,12 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
         try:
             traced, state = _read(rgb, depth, camera, _untouch)
         except eye.Ambiguous:
-            return Observation(None, ambiguous, skeleton=skeleton)
+            return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
     line, heights, marks = _polyline(traced)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
-    return Observation(state, ambiguous, line, tuple(float(arc[m]) for m in marks), heights, skeleton, touching)
+    arcs = tuple(float(arc[m]) for m in marks)
+    return Observation(state, ambiguous, line, arcs, heights, skeleton, touching, out_of_view)
 
 
 def _smooth(line: np.ndarray, window: int = 5) -> np.ndarray:
