@@ -492,25 +492,44 @@ def _components(mask: np.ndarray, least: int) -> list[np.ndarray]:
     return [labels == k for k in range(1, count) if stats[k, cv2.CC_STAT_AREA] >= least]
 
 
-def fill_pinholes(rope: np.ndarray, scale: float = 2.0) -> np.ndarray:
+def fill_pinholes(rope: np.ndarray, scale: float = 2.0, heights: np.ndarray | None = None) -> np.ndarray:
     """Fill holes in the rope mask smaller than ``scale`` rope widths squared: shading
     where the rope end meets the clamp, or where two strands touch. A real loop of rope
-    encloses far more (the drawing keeps loops open several widths wide)."""
+    encloses far more (the drawing keeps loops open several widths wide). With the rope-top
+    ``heights`` (m, per pixel), a small hole is left open where the rope round it lies on
+    rope at two places apart: the small eye between two crossings close together (a clasp),
+    which filled would merge them into one junction."""
     inside = cv2.distanceTransform(rope.astype(np.uint8), cv2.DIST_L2, 3)
     width = 2.0 * float(np.percentile(inside[rope], 95)) if rope.any() else 0.0
     count, labels, stats, _ = cv2.connectedComponentsWithStats((~rope).astype(np.uint8), connectivity=4)
     filled = rope.copy()
     h, w = rope.shape
+    grow = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * int(np.ceil(width)) + 1,) * 2)
     for k in range(1, count):
         x, y, bw, bh, area = stats[k]
         touches_border = x == 0 or y == 0 or x + bw == w or y + bh == h
-        if not touches_border and area < scale * width * width:
-            filled[labels == k] = True
+        if touches_border or area >= scale * width * width:
+            continue
+        hole = labels == k
+        if heights is not None and _between_crossings(hole, rope, heights, grow):
+            continue
+        filled[hole] = True
     return filled
 
 
-def find_rope(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The rope mask (one piece, inside the image) and the clamp mask."""
+def _between_crossings(hole: np.ndarray, rope: np.ndarray, heights: np.ndarray, grow: np.ndarray) -> bool:
+    """The rope round ``hole`` lies on rope (TOUCH_HEIGHT times one rope's top) at two places apart."""
+    ring = (cv2.dilate(hole.astype(np.uint8), grow) > 0) & rope
+    if not ring.any():
+        return False
+    single = float(np.percentile(heights[ring], 20))
+    lifted = ring & (heights >= TOUCH_HEIGHT * single)
+    return cv2.connectedComponents(lifted.astype(np.uint8), connectivity=8)[0] - 1 >= 2
+
+
+def find_rope(rgb: np.ndarray, heights: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The rope mask (one piece, inside the image) and the clamp mask; ``heights`` (the rope
+    top per pixel, from the depth image) keeps a clasp's small eye open (:func:`fill_pinholes`)."""
     rope, clamp = colour_mask(rgb, ROPE_HSV), colour_mask(rgb, CLAMP_HSV)
     pieces = _components(rope, 30)
     if not pieces:
@@ -519,7 +538,7 @@ def find_rope(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         raise Ambiguous(f"the rope is seen in {len(pieces)} pieces (something hides part of it)")
     if not clamp.any():
         raise Ambiguous("the left-end clamp is not in view, so E_l is unknown")
-    rope = fill_pinholes(pieces[0])
+    rope = fill_pinholes(pieces[0], heights=heights)
     border = np.concatenate([rope[0], rope[-1], rope[:, 0], rope[:, -1]])
     if border.any():
         raise Ambiguous("the rope leaves the camera view")
@@ -563,7 +582,7 @@ def trace_rope(
 
     ``adjust`` may rework the pruned skeleton graph (given the view, which knows the rope
     width) before the walk, e.g. to free a rope end that touches a strand."""
-    rope, clamp = find_rope(rgb)
+    rope, clamp = find_rope(rgb, camera.position[2] - depth)
     skeleton = skeletonize(rope)
     width = float(rope.sum()) / max(int(skeleton.sum()), 1)
     view = View(depth, camera, width)
