@@ -131,41 +131,36 @@ def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[int]]:
     return xy, view.height(np.round(pixels).astype(int)), marks
 
 
-def _skeleton(rgb: np.ndarray, view: eye.View) -> np.ndarray:
-    """Centre-line pixels of the rope colour, even when the eye cannot read a state from them."""
-    pixels = np.argwhere(skeletonize(eye.colour_mask(rgb, eye.ROPE_HSV)))
+def _skeleton(rope: np.ndarray, view: eye.View) -> np.ndarray:
+    """Centre-line pixels of the rope colour mask, even when the eye cannot read a state from them."""
+    pixels = np.argwhere(skeletonize(rope))
     camera = view.camera
     xy = camera.to_table(pixels[:, 1], pixels[:, 0], camera.position[2])[:, :2]
     return np.column_stack([xy, view.height(pixels)])
-
-
-def _read(rgb: np.ndarray, depth: np.ndarray, camera: Camera, adjust=None) -> tuple[eye.Trace, State]:
-    traced = eye.trace_rope(rgb, depth, camera, adjust)
-    return traced, eye.read_state(traced.view, traced.graph, traced.passages)[0]
 
 
 def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
     """The eye's reading; where it is unsure, the reading with a rope end that touches a
     strand freed first (``touching``)."""
     view = eye.View(depth, camera, 1.0)  # for heights only: the width is the trace's business
-    skeleton = _skeleton(rgb, view)
     rope = eye.colour_mask(rgb, eye.ROPE_HSV)
+    skeleton = _skeleton(rope, view)
     out_of_view = bool(rope[0].any() or rope[-1].any() or rope[:, 0].any() or rope[:, -1].any())
     ambiguous: tuple[str, ...] = ()
     touching = False
     try:
-        traced, state = _read(rgb, depth, camera)
+        traced = eye.trace_rope(rgb, depth, camera)
     except eye.Ambiguous as why:
         ambiguous, touching = (str(why),), True
         try:
-            traced, state = _read(rgb, depth, camera, _untouch)
+            traced = eye.trace_rope(rgb, depth, camera, _untouch)
         except eye.Ambiguous:
             return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
     line, heights, marks = _polyline(traced)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
     arcs = tuple(float(arc[m]) for m in marks)
-    return Observation(state, ambiguous, line, arcs, heights, skeleton, touching, out_of_view)
+    return Observation(traced.state, ambiguous, line, arcs, heights, skeleton, touching, out_of_view)
 
 
 def _smooth(line: np.ndarray, window: int = 5) -> np.ndarray:

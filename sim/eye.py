@@ -250,6 +250,13 @@ def _pair_ports(
     return table
 
 
+def ports_around(graph: SkeletonGraph, junction: int, reach: float) -> tuple[list, dict]:
+    """The junction's ports in order round it, and their directions, over the reach where
+    the branches have parted (the last of :data:`PAIR_REACHES`)."""
+    dirs = {p: port_direction(graph, p, PAIR_REACHES[-1] * reach) for p in graph.ports(junction)}
+    return sorted(dirs, key=lambda p: float(np.arctan2(dirs[p][1], dirs[p][0]))), dirs
+
+
 def touch_pairings(graph: SkeletonGraph, junction: int, reach: float) -> list[dict[tuple[int, int], tuple[int, int]]]:
     """The ways the four ports of a junction where no strand lies on another can pair up.
 
@@ -258,9 +265,7 @@ def touch_pairings(graph: SkeletonGraph, junction: int, reach: float) -> list[di
     have parted. One pairing if it is clear-cut and bends less than 60 degrees per strand;
     none if the junction looks like an X (a crossing pressed flat: read as a crossing, which
     the depth check refuses); else both, and the trace decides (:func:`trace_rope`)."""
-    ports = graph.ports(junction)
-    dirs = {p: port_direction(graph, p, PAIR_REACHES[-1] * reach) for p in ports}
-    a, b, c, d = sorted(ports, key=lambda p: float(np.arctan2(dirs[p][1], dirs[p][0])))
+    (a, b, c, d), dirs = ports_around(graph, junction, reach)
 
     def bend(pairs: tuple[tuple[tuple[int, int], tuple[int, int]], ...]) -> float:
         return sum(float(dirs[p] @ dirs[q]) for p, q in pairs)
@@ -445,8 +450,7 @@ def depth_pairing(view: View, graph: SkeletonGraph, junction: int, reach: float)
     low_a, low_b, high_a, high_b = sorted(ports, key=heights.get)
     if heights[high_a] - heights[low_b] < MIN_HEIGHT_GAP:
         return None
-    dirs = {p: port_direction(graph, p, PAIR_REACHES[-1] * reach) for p in ports}
-    around = sorted(ports, key=lambda p: float(np.arctan2(dirs[p][1], dirs[p][0])))
+    around, _ = ports_around(graph, junction, reach)
     if abs(around.index(high_a) - around.index(high_b)) != 2:
         return None
     return {high_a: high_b, high_b: high_a, low_a: low_b, low_b: low_a}
@@ -564,12 +568,15 @@ def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View |
 
 @dataclass(frozen=True)
 class Trace:
-    """The rope as the eye traced it: its skeleton graph and the passages from E_l."""
+    """The rope as the eye traced it: its skeleton graph, the passages from E_l, and the
+    crossing state read from them."""
 
     view: View
     graph: SkeletonGraph
     start: int  # the strand that holds E_l
     passages: list[Passage2D]
+    state: State
+    crossings: tuple[SeenCrossing, ...]
 
 
 def trace_rope(
@@ -612,7 +619,8 @@ def trace_rope(
                     raise
                 choices[j] = [by_height]
     start = left_end(graph, clamp, width, view)
-    return Trace(view, graph, start, _follow(view, graph, start, choices, frozenset(touches)))
+    passages, (state, crossings) = _follow(view, graph, start, choices, frozenset(touches))
+    return Trace(view, graph, start, passages, state, crossings)
 
 
 MAX_OPEN_TOUCHES = 3  # touches with two possible pairings tried together (2**3 walks at most)
@@ -620,26 +628,25 @@ MAX_OPEN_TOUCHES = 3  # touches with two possible pairings tried together (2**3 
 
 def _follow(
     view: View, graph: SkeletonGraph, start: int, choices: dict[int, list[dict]], touches: frozenset[int]
-) -> list[Passage2D]:
-    """The walk from E_l; where touching strands pair up two ways, every combination is walked
-    and kept only if it covers the rope and can be read: all that remain must give one state."""
+) -> tuple[list[Passage2D], tuple[State, tuple[SeenCrossing, ...]]]:
+    """The walk from E_l and its reading; where touching strands pair up two ways, every
+    combination is walked and kept only if it covers the rope and can be read: all that
+    remain must give one state."""
     open_ = [j for j, options in choices.items() if len(options) > 1]
     if len(open_) > MAX_OPEN_TOUCHES:
         raise Ambiguous(f"{len(open_)} places where strands touch and could part two ways")
     fixed = {j: options[0] for j, options in choices.items() if len(options) == 1}
-    walks, states, why = [], set(), None
+    walks, why = [], None
     for combination in itertools.product(*(choices[j] for j in open_)):
         pairing = {**fixed, **dict(zip(open_, combination))}
         try:
             passages = trace(graph, start, pairing, touches)
-            states.add(read_state(view, graph, passages)[0])
+            walks.append((passages, read_state(view, graph, passages)))
         except Ambiguous as error:
             why = why or error
-            continue
-        walks.append(passages)
     if not walks:
         raise why
-    if len(states) > 1:
+    if len({reading[0] for _, reading in walks}) > 1:
         where = ", ".join(view.where(graph.junctions[j].centre) for j in open_)
         raise Ambiguous(f"strands touching {where} can be followed in ways that read differently")
     return walks[0]
@@ -649,7 +656,6 @@ def perceive(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Perception:
     """Crossing state (relabelled) from the top camera's RGB and depth images only."""
     try:
         seen = trace_rope(rgb, depth, camera)
-        state, crossings = read_state(seen.view, seen.graph, seen.passages)
     except Ambiguous as why:
         return Perception(None, [str(why)])
-    return Perception(state, [], crossings)
+    return Perception(seen.state, [], seen.crossings)
