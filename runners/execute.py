@@ -107,6 +107,7 @@ class Runner:
     bound: float = 0.5  # m pulled in one step before giving up (the longest end is about this)
     near: float = 0.03  # m from a crossing at which the rope is held: the 2.4 cm pads must miss the other strand
     pulls: int = 12  # increments of pulling a down-end before lifting the end instead
+    loop_share: float = 0.85  # a kink's end is pulled out in one go if that pull is this share of its loop or less
     max_replans: int = 4
     max_steps: int = 12  # steps (planned or re-planned) in one run before giving up
     max_retries: int = 4  # failed grasps / unclear images per step
@@ -184,10 +185,13 @@ class Runner:
         after ``pulls`` increments the end is lifted and carried back as at an up-end crossing,
         which turns the crossing over or removes it (the state seen then is re-planned from).
         At a kink (the end leaves a loop of its own crossing, the last step of the case study)
-        the first move turns the loop over instead, mirrored across the end's line, which puts
-        the end on top (the state seen is re-planned from); pulls follow if it did not.  Carrying
-        the end, or the loop along the end (the planner's ACROSS), dropped the rope in new
-        loops, and pulling drags the loop round with the end under it."""
+        the first move depends on the loop.  If the loop is clearly longer than the end seen
+        beyond the crossing (the pull is at most ``loop_share`` of it), the end is drawn out in
+        one continuous pull from behind, by its length: the loop takes up the pushed rope.
+        Otherwise the pull would push the whole loop, so the loop is turned over instead,
+        mirrored across the end's line, which puts the end on top (the state seen is re-planned
+        from).  Pulls in increments follow if the state did not change.  Carrying the end, or
+        the loop along the end (the planner's ACROSS), dropped the rope in new loops."""
         right = step.end == "right"
         outward = 1.0 if right else -1.0  # arc direction from the crossing towards the step's end
         (c,) = step.crossings
@@ -205,7 +209,15 @@ class Runner:
             reach = abs(tip - at) + self.near + self.increment * (done % self.pulls)
             return Move(at, [-outward * reach * obs.tangent(s0)], lift=0.04)
         behind = obs.symbol_arc(previous)
+        hold = s0 - outward * min(self.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         if loop and done == 0:
+            tip = obs.symbol_arc(len(state) if right else -1)
+            pull = abs(tip - s0) + self.near
+            if pull <= self.loop_share * abs(s0 - behind):
+                # A kink whose loop is clearly longer than the end: the end is drawn back out
+                # from under the crossing in one pull from behind, by its length, along its
+                # own line; the loop takes up what the hand pushes.
+                return Move(hold, [-outward * pull * obs.tangent(s0)], lift=0.0)
             # A kink at the end with the end underneath: turn the loop over (lift it at its far
             # side and lay it down mirrored across the end's line); the end is then on top and
             # the next, re-planned step draws it back over.
@@ -214,8 +226,7 @@ class Runner:
             v = obs.point(at) - obs.point(s0)
             mirrored = 2 * (v @ d) * d - v
             return Move(at, [mirrored - v], lift=0.1)
-        at = s0 - outward * min(self.near, 0.5 * abs(s0 - behind))
-        return Move(at, [-outward * self.increment * obs.tangent(at)], lift=0.0)
+        return Move(hold, [-outward * self.increment * obs.tangent(hold)], lift=0.0)
 
     def _cross(self, step: Step, state: State, obs: Observation, done: int) -> Move:
         """CO_IV(i) with one hand (Sec. V): D_i^u is laid across D_i^l so that the crossing gets

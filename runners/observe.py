@@ -80,38 +80,12 @@ class Observation:
 
 
 def _untouch(graph: eye.SkeletonGraph, view: eye.View) -> eye.SkeletonGraph:
-    """Free rope ends that touch another strand.
-
-    A tip lying against a strand skeletonises as a T: a junction of three branches, and one
-    loose end fewer than the rope's two.  For each missing end, the three-branch junction whose
-    other two branches run straightest through it is taken as a strand with the tip against it:
-    the third branch (the stem of the T) gets a loose end there, and ``prune`` rejoins the two.
-    Only where the depth image shows one rope's height at the junction: a tip that has slid a
-    few millimetres under (or onto) the strand lifts it there, and that is a crossing."""
-    width = view.width
-    loose = sum(end is None for s in graph.strands for end in s.ends)
-    candidates = []
-    for j in range(len(graph.junctions)):
-        ports = graph.ports(j)
-        if len(ports) != 3:
-            continue
-        dirs = {p: eye.port_direction(graph, p, 1.5 * width) for p in ports}
-        for stem in ports:
-            a, b = (p for p in ports if p != stem)
-            candidates.append((float(dirs[a] @ dirs[b]), j, stem))
-    strands, used = list(graph.strands), set()
-    for straight, j, (k, side) in sorted(candidates)[: max(0, 2 - loose) * 3]:
-        if j in used or straight > -0.5 or len(used) >= 2 - loose:
-            continue
-        if not eye.only_touching(view, graph, j):
-            continue
-        used.add(j)
-        ends = list(strands[k].ends)
-        ends[side] = None
-        strands[k] = eye.Strand(strands[k].path, (ends[0], ends[1]))
-    if not used:
+    """Free the rope ends that touch another strand (:func:`eye.free_touching_ends`), as many
+    as the skeleton lacks of the rope's two."""
+    freed = eye.free_touching_ends(graph, view, max(0, 2 - eye.loose_ends(graph)))
+    if freed is None:
         raise eye.Ambiguous("no touching rope end to free")
-    return eye.prune(eye.SkeletonGraph(graph.junctions, strands), spur=0.75 * width, bridge=6.0 * width)
+    return freed
 
 
 def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[int]]:

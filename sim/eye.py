@@ -429,6 +429,44 @@ def only_touching(view: View, graph: SkeletonGraph, junction: int) -> bool:
     return max(heights) - low < MIN_HEIGHT_GAP and top < TOUCH_HEIGHT * low
 
 
+def loose_ends(graph: SkeletonGraph) -> int:
+    return sum(end is None for s in graph.strands for end in s.ends)
+
+
+def free_touching_ends(
+    graph: SkeletonGraph, view: View, wanted: int, where: Callable[[np.ndarray], bool] | None = None
+) -> SkeletonGraph | None:
+    """Free up to ``wanted`` rope ends that touch another strand (None if there is none).
+
+    A tip lying against a strand skeletonises as a T: a junction of three branches, and one
+    loose end fewer than the rope's two.  The three-branch junctions (whose centre passes
+    ``where``) whose other two branches run straightest through them are taken as a strand
+    with the tip against it: the third branch (the stem of the T) gets a loose end there, and
+    ``prune`` rejoins the two.  Only where the depth image shows one rope's height at the
+    junction: a tip that has slid a few millimetres under (or onto) the strand lifts it there,
+    and that is a crossing."""
+    candidates = []
+    for j, junction in enumerate(graph.junctions):
+        ports = graph.ports(j)
+        if len(ports) != 3 or (where is not None and not where(junction.centre)):
+            continue
+        dirs = {p: port_direction(graph, p, 1.5 * view.width) for p in ports}
+        for stem in ports:
+            a, b = (p for p in ports if p != stem)
+            candidates.append((float(dirs[a] @ dirs[b]), j, stem))
+    strands, used = list(graph.strands), set()
+    for straight, j, (k, side) in sorted(candidates)[: wanted * 3]:
+        if j in used or straight > -0.5 or len(used) >= wanted or not only_touching(view, graph, j):
+            continue
+        used.add(j)
+        ends = list(strands[k].ends)
+        ends[side] = None
+        strands[k] = Strand(strands[k].path, (ends[0], ends[1]))
+    if not used:
+        return None
+    return prune(SkeletonGraph(graph.junctions, strands), spur=0.75 * view.width, bridge=6.0 * view.width)
+
+
 def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float:
     """How high the passage's strand is just beside the crossing, on both sides."""
     heights = [h for h in (port_height(view, graph, port) for port in (passage.entry, passage.exit)) if h is not None]
@@ -600,6 +638,11 @@ def trace_rope(
             "the rest is hidden or gone"
         )
     graph = prune(skeleton_graph(skeleton, merge=0.5 * width), spur=0.75 * width, bridge=6.0 * width)
+    if loose_ends(graph) < 2:
+        # E_l is where the clamp is: a strand lying against the clamped end hides that end.
+        marker = np.argwhere(clamp)
+        at_clamp = free_touching_ends(graph, view, 1, lambda centre: np.hypot(*(marker - centre).T).min() < 2.0 * width)
+        graph = at_clamp if at_clamp is not None else graph
     if adjust is not None:
         graph = adjust(graph, view)
     # Four branches with one rope's height between them: strands touching, not crossing.

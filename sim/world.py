@@ -101,10 +101,11 @@ def rope_xml(p: WorldParams) -> str:
     clamp = " ".join(map(str, CLAMP_RGBA))
     return f"""
     <body name="{CLAMP}" mocap="true" pos="0 0 {p.radius}">
-      <!-- The block reaches back from E_l, away from the rope, so it hides no other strand
-           that passes near the end (it used to sit over the first edge). -->
-      <geom name="clamp_block" type="box" size="{0.6 * spacing} {1.7 * p.radius} {1.8 * p.radius}"
-            pos="{-0.4 * spacing} 0 {0.8 * p.radius}" rgba="{clamp}" contype="0" conaffinity="0"/>
+      <!-- The marker reaches back from E_l, away from the rope, and stays lower than the rope's
+           top: a strand that passes over or beside the end is never hidden by it (a taller block
+           hid such a strand and cut it in two for the eye). -->
+      <geom name="clamp_block" type="box" size="{0.6 * spacing} {1.7 * p.radius} {0.6 * p.radius}"
+            pos="{-0.4 * spacing} 0 {-0.4 * p.radius}" rgba="{clamp}" contype="0" conaffinity="0"/>
       <flexcomp name="{ROPE}" type="grid" dim="1" count="{p.vertices} 1 1" spacing="{spacing} 0.1 0.1"
                 pos="{p.length / 2} 0 0" radius="{p.radius}" rgba="{rgba}" mass="{p.mass}">
         <edge equality="true"/>

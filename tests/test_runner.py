@@ -7,7 +7,7 @@ import pytest
 pytest.importorskip("mujoco")
 pytest.importorskip("cv2")
 
-from knotasp.runners.demos import STRAIGHT, simulate  # noqa: E402
+from knotasp.runners.demos import STRAIGHT, noisy, simulate  # noqa: E402
 from knotasp.runners.execute import Runner  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
@@ -23,10 +23,12 @@ OVERHAND = resolve_state("overhand")
 SEED = 3  # the laid start's shape noise: one the full ravel succeeds on with the default rope (2 of 8 do)
 
 
-def overhand_runner(**options) -> Runner:
+def overhand_runner(seed: int | None = None, **options) -> Runner:
+    """The runner on a laid overhand knot (``seed``: with the demos' shape noise)."""
     params = WorldParams()
     world = ArmWorld(params)
-    world.lay(draw_curve(OVERHAND, length=params.length, radius=params.radius), settle=1.0)
+    drawing = draw_curve(OVERHAND, length=params.length, radius=params.radius)
+    world.lay(drawing if seed is None else noisy(drawing, seed), settle=1.0)
     return Runner(world, RAVEL, STRAIGHT, **options)
 
 
@@ -66,3 +68,26 @@ def test_ravel_overhand_end_to_end() -> None:
     assert report["true_final"] == "E_l-E_r", report
     assert report["final"] == "E_l-E_r", report
     assert report["success"], report
+
+
+def test_recovers_when_the_rope_is_moved_between_steps() -> None:
+    """After step 1 the rope is taken and laid again as a kink of the other handedness, a state
+    on no plan from the overhand: the runner sees it, re-plans from it and still ravels the rope."""
+    kink = resolve_state("1u+ 1l+")
+    params = WorldParams()
+    moved = []
+
+    def move_the_rope(world: ArmWorld, steps: int) -> None:
+        if steps == 1:
+            moved.append(true_state(world.vertices()))
+            world.lay(noisy(draw_curve(kink, length=params.length, radius=params.radius), SEED), settle=1.0)
+
+    runner = overhand_runner(SEED, between_steps=move_the_rope)
+    plan = runner.plan_from(OVERHAND)
+    assert kink.relabelled() not in [s.relabelled() for s in plan.states]
+    result = runner.run(plan)
+    assert moved == [plan.states[1].relabelled()], moved  # step 1 was done as planned
+    assert result.steps[1].before == kink.relabelled(), result.steps[1].to_json()
+    assert result.replans >= 1 and result.success, result.message
+    assert true_state(runner.world.vertices()) == STRAIGHT
+    runner.world.close()
