@@ -430,6 +430,7 @@ def only_touching(view: View, graph: SkeletonGraph, junction: int) -> bool:
 
 
 def loose_ends(graph: SkeletonGraph) -> int:
+    """Strand sides that end in no junction: rope ends (two, if the rope is seen whole)."""
     return sum(end is None for s in graph.strands for end in s.ends)
 
 

@@ -20,7 +20,7 @@ from knotasp.solver import Plan, Setting  # noqa: E402
 pytestmark = pytest.mark.sim
 RAVEL = Setting(("UO_IV",), fixed=("left",), one_hand=True)
 OVERHAND = resolve_state("overhand")
-SEED = 3  # the laid start's shape noise: one the full ravel succeeds on with the default rope (2 of 8 do)
+SEED = 3  # the laid start's shape noise: one the full ravel succeeds on with the default rope (5 of seeds 0-7 do)
 
 
 def overhand_runner(seed: int | None = None, **options) -> Runner:
