@@ -198,20 +198,19 @@ class Runner:
         ends = [i for i, p in enumerate(state.passages) if p.label == c]
         terminal = ends[-1] if right else ends[0]
         s0 = obs.symbol_arc(terminal)
+        tip = obs.symbol_arc(len(state) if right else -1)  # the step's end
         previous = terminal - 1 if right else terminal + 1
         loop = 0 <= previous < len(state) and state.passages[previous].label == c
         # The planner says which kind of crossing it is: ALONG at an up-end, ACROSS at a down-end.
         if grasp.motion == "along" or (done >= self.pulls and not loop):
             # The planner's ALONG grasp of the terminal segment: held past the crossing, lifted
             # and carried back over it in one go by the length of the end seen beyond the hold.
-            tip = obs.symbol_arc(len(state) if right else -1)
             at = s0 + outward * min(self.near, 0.5 * abs(tip - s0))
             reach = abs(tip - at) + self.near + self.increment * (done % self.pulls)
             return Move(at, [-outward * reach * obs.tangent(s0)], lift=0.04)
         behind = obs.symbol_arc(previous)
         hold = s0 - outward * min(self.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         if loop and done == 0:
-            tip = obs.symbol_arc(len(state) if right else -1)
             pull = abs(tip - s0) + self.near
             if pull <= self.loop_share * abs(s0 - behind):
                 # A kink whose loop is clearly longer than the end: the end is drawn back out

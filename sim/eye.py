@@ -367,6 +367,11 @@ def prune(graph: SkeletonGraph, spur: float, bridge: float) -> SkeletonGraph:
     return SkeletonGraph(junctions, strands)
 
 
+def prune_for(graph: SkeletonGraph, width: float) -> SkeletonGraph:
+    """:func:`prune` scaled to a rope ``width`` px wide: spurs under 0.75 widths, bridges under 6."""
+    return prune(graph, spur=0.75 * width, bridge=6.0 * width)
+
+
 def _join(strands: list[Strand], ports: list[tuple[int, int]]) -> list[Strand]:
     (ka, sa), (kb, sb) = ports
     a, b = strands[ka], strands[kb]
@@ -465,7 +470,7 @@ def free_touching_ends(
         strands[k] = Strand(strands[k].path, (ends[0], ends[1]))
     if not used:
         return None
-    return prune(SkeletonGraph(graph.junctions, strands), spur=0.75 * view.width, bridge=6.0 * view.width)
+    return prune_for(SkeletonGraph(graph.junctions, strands), view.width)
 
 
 def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float:
@@ -638,7 +643,7 @@ def trace_rope(
             f"only {seen_length:.2f} m of rope in view, less than the {MIN_ROPE_LENGTH} m any rope here has: "
             "the rest is hidden or gone"
         )
-    graph = prune(skeleton_graph(skeleton, merge=0.5 * width), spur=0.75 * width, bridge=6.0 * width)
+    graph = prune_for(skeleton_graph(skeleton, merge=0.5 * width), width)
     if loose_ends(graph) < 2:
         # E_l is where the clamp is: a strand lying against the clamped end hides that end.
         marker = np.argwhere(clamp)
