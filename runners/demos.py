@@ -53,12 +53,15 @@ def noisy(drawing: Drawing, seed: int, amplitude: float = NOISE) -> Drawing:
 
 
 def straight_rope(params: WorldParams) -> Drawing:
-    """E_l-E_r laid as an open arc that fits the camera's view (a straight 0.8 m rope does not)."""
+    """E_l-E_r laid as an open arc that fits the camera's view (a straight 0.8 m rope does not).
+
+    E_l is up and to the left, the rope runs clockwise and E_r is at the bottom; the arc is
+    open towards the lower left and a little off the view's centre, so that the loop of a
+    knot made near E_l, and the end led out of it, stay in view."""
     radius = 0.18  # m: the arc's radius, the rope spans 255 degrees of it at 0.8 m
-    angle = params.length / radius
-    t = np.linspace(0.0, angle, 400)
-    start = -np.pi / 2 + (2 * np.pi - angle) / 2  # open side down, towards the arm
-    points = np.column_stack([radius * np.cos(start + t), radius * np.sin(start + t) + 0.02])
+    centre = np.array([0.05, -0.01])
+    t = -np.pi / 2 + np.linspace(0.0, params.length / radius, 400)
+    points = centre + radius * np.column_stack([np.cos(t), np.sin(t)])
     return Drawing(STRAIGHT, points[::-1].copy(), (), params.radius, clearance=radius)
 
 

@@ -36,6 +36,7 @@ class Move:
     at: float
     path: list[np.ndarray]  # (2,) offsets (m) on the table through which the held point is carried
     lift: float  # m: carry it this high on the way (over the strands it passes)
+    heading: np.ndarray | None = None  # turn the hand on the way so the held rope ends up along this
 
     @property
     def length(self) -> float:
@@ -93,6 +94,20 @@ def _index(node: str, state: State) -> int:
 
 def _perpendicular(v: np.ndarray) -> np.ndarray:
     return np.array([-v[1], v[0]])
+
+
+def _ray_hit(a: np.ndarray, d: np.ndarray, line: np.ndarray, allowed: np.ndarray) -> np.ndarray | None:
+    """The first point where the ray from ``a`` along ``d`` crosses a piece of the polyline
+    ``line`` that starts at an ``allowed`` vertex (None if it crosses none)."""
+    p, e = line[:-1], line[1:] - line[:-1]
+    denominator = d[0] * e[:, 1] - d[1] * e[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = ((p[:, 0] - a[0]) * e[:, 1] - (p[:, 1] - a[1]) * e[:, 0]) / denominator
+        r = ((p[:, 0] - a[0]) * d[1] - (p[:, 1] - a[1]) * d[0]) / denominator
+    hit = (np.abs(denominator) > 1e-12) & (t > 0.01) & (r >= 0) & (r < 1) & allowed[:-1]
+    if not hit.any():
+        return None
+    return a + float(t[hit].min()) * d
 
 
 @dataclass
@@ -227,37 +242,99 @@ class Runner:
             return Move(at, [mirrored - v], lift=0.1)
         return Move(hold, [-outward * self.increment * obs.tangent(hold)], lift=0.0)
 
-    def _cross(self, step: Step, state: State, obs: Observation, done: int) -> Move:
-        """CO_IV(i) with one hand (Sec. V): D_i^u is laid across D_i^l so that the crossing gets
-        crossing i's sign in the goal.
+    def dividing_arc(self, point: tuple[int, str], state: State, obs: Observation) -> float:
+        """Arc length on the observed rope of the goal's dividing point ``point``: between the
+        nearest passages on either side that the rope already has (or its ends), where the
+        goal's drawing puts it between them.  (A plan over dividing points keeps the goal's
+        labels and order, so the anchors run in the same order on both.)"""
+        assert self.dividing is not None
+        anchors = [(0.0, 0.0), *((self.dividing[(p.label, p.part)], obs.symbol_arc(i))
+                                 for i, p in enumerate(state.passages)), (1.0, obs.length)]  # fmt: skip
+        fractions, arcs = zip(*anchors)
+        return float(np.interp(self.dividing[point], fractions, arcs))
 
-        The dividing points are fractions of the rope length (``dividing``, from a drawing of the
-        goal), found on the observed rope by arc length.  The rope is held a little past D_i^u
-        towards the free end, lifted, brought to the side of D_i^l it must come from and carried
-        over it, so that the rope it drags along is laid over D_i^l; the sign fixes from which
-        side.  (Measured: this makes the crossing but often a kink as well; see docs/runner.md.)"""
+    def _cross(self, step: Step, state: State, obs: Observation, done: int) -> Move:
+        """CO_IV(i) with one hand (Sec. V): the end's piece is laid over, or under, the other
+        strand at the dividing points, from the side that gives crossing i the goal's sign.
+
+        Up-end crossing (the end's passage D_i^u on top): the end, held 2 cm from its tip, is
+        lifted and carried across D_i^l and on, by the rope the goal has beyond D_i^u (as far as
+        the view allows), so that the rope it trails lies over D_i^l.  A crossing that makes a
+        kink (no passage between D_i^l and D_i^u) first needs a loop: D_i^u is laid beside
+        D_i^l, on the side the end comes from, and the end crosses a little before D_i^l.
+        Down-end crossing (the end underneath): as the paper says, the upper part is grasped.
+        The end is first laid with its tip pointing at D_i^u, 3 cm off it on the side it must
+        come from; then D_i^u's strand is lifted and carried over the tip.
+        A move that leaves the state unchanged is repeated, an increment further."""
         if self.dividing is None:
             raise StepFailed("CO steps need the goal's dividing points")
         (c,) = step.crossings
-        right = step.end == "right"
-        outward = 1.0 if right else -1.0
-        s_u, s_l = (self.dividing[(c, part)] * obs.length for part in ("u", "l"))
-        at = s_u + outward * self.near
-        lower, t = obs.point(s_l), obs.tangent(s_l)
+        outward = 1.0 if step.end == "right" else -1.0  # arc direction from the crossing towards the end
+        tip = obs.symbol_arc(len(state) if outward > 0 else -1)
+        s_u, s_l = (self.dividing_arc((c, part), state, obs) for part in ("u", "l"))
+        end_on_top = abs(tip - s_u) < abs(tip - s_l)
+        # The direction m in which the end's piece crosses the other strand (tangent t there):
+        # cross(upper, lower) in arc order must be the sign, which gives m = -sign*outward*perp(t).
         sign = self.goal.sign(c)
-        # The hand crosses the lower strand in the direction ``ahead``; the rope that ends up over
-        # it is the part trailing the hand (seen in trials: the free end's side), which runs
-        # towards E_r against the hand's motion: d_u = -ahead, and cross(-ahead, t) = sign.
-        ahead = sign * _perpendicular(t)
-        over = self.near + self.increment * done  # put down this far past the lower strand
-        start = obs.point(at)
-        path = [lower - 2 * self.near * ahead - start, lower + over * ahead - start]
-        return Move(at, path, lift=0.06)
+        s_other = s_l if end_on_top else s_u
+
+        def across(s: float) -> np.ndarray:
+            return -sign * outward * _perpendicular(obs.tangent(s))
+
+        m = across(s_other)
+        if end_on_top:
+            kink = not any(min(s_l, s_u) < a < max(s_l, s_u) for a in obs.passage_arcs)
+            steps = done
+            if kink and done == 0:  # the loop: D_i^u laid beside D_i^l, on the end's side
+                return Move(s_u, [obs.point(s_l) - 0.03 * m - obs.point(s_u)], lift=0.01)
+            if kink:
+                steps -= 1
+                before = max([0.0, *(a for a in obs.passage_arcs if a < s_l)])
+                s_other = s_l - 0.4 * (s_l - before)
+            x = obs.point(s_other)
+            beyond = min(abs(tip - s_u), self.room(x, m) - 0.04) + self.increment * steps
+            at = tip - outward * 0.02
+            start = obs.point(at)
+            path = [x - 0.04 * m - start, x + 0.04 * m - start, x + beyond * m - start]
+            return Move(at, path, lift=0.03, heading=outward * m)
+        if done == 0:  # the tip laid 3 cm off D_i^u's strand, pointing at it
+            at = tip - outward * 0.015
+            a = obs.point(s_u)
+            start = obs.point(at)
+            return Move(at, [a + 0.07 * m - start, a + 0.03 * m - start], lift=0.02, heading=-outward * m)
+        # D_i^u's strand, where it is nearest the tip, lifted and carried over the tip.
+        near = np.linspace(s_u - 0.05, s_u + 0.05, 41)
+        held = float(near[np.argmin([np.linalg.norm(obs.point(a) - obs.point(tip)) for a in near])])
+        return Move(held, [(0.07 + self.increment * (done - 1)) * across(held)], lift=0.03)
+
+    def room(self, x: np.ndarray, direction: np.ndarray) -> float:
+        """How far (m) from ``x`` along ``direction`` the camera's view reaches."""
+        camera = self.world.camera
+        half = 0.5 * min(camera.width, camera.height) * camera.metres_per_pixel
+        offset = x - camera.position[:2]
+        with np.errstate(divide="ignore"):
+            reach = [(np.sign(d) * half - o) / d for o, d in zip(offset, direction) if abs(d) > 1e-9]
+        return float(min(reach))
+
+    def meet(self, obs: Observation, state: State, point: tuple[int, str], a: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """Where the ray from ``a`` along ``d`` first meets the stretch of the observed rope that
+        lies between the passages flanking the dividing point ``point`` (2 cm clear of them)."""
+        assert self.dividing is not None
+        f = self.dividing[point]
+        before = [obs.symbol_arc(i) for i, p in enumerate(state.passages) if self.dividing[(p.label, p.part)] < f]
+        after = [obs.symbol_arc(i) for i, p in enumerate(state.passages) if self.dividing[(p.label, p.part)] > f]
+        lo, hi = max([0.0, *before]) + 0.02, min([*after, obs.length]) - 0.02
+        inside = (obs.arc >= lo) & (obs.arc <= hi)
+        far = _ray_hit(a, d, obs.line, inside)
+        if far is None:
+            raise StepFailed(f"the end's line does not meet the rope where {point} lies")
+        return far
 
     def carry(self, clear: Observation, at: float, now: Observation, path: list[np.ndarray], lift: float,
-              record: StepRecord) -> None:  # fmt: skip
+              record: StepRecord, heading: np.ndarray | None = None) -> None:  # fmt: skip
         """Grasp the rope at arc ``at`` of the ``clear`` view, where it is seen ``now`` (fingers
-        along the tangent), carry it through the offsets ``path``, release it and rise.
+        along the tangent), carry it through the offsets ``path`` (turning the hand so that the
+        tangent there ends along ``heading``), release it and rise.
 
         A miss means a pad came down on the rope (a bend or a strand close by leaves it outside
         the gap) and may have pushed it: the hand rises, looks again and tries 1 and 2 cm either
@@ -276,7 +353,11 @@ class Runner:
                 break
         else:
             raise StepFailed("the hand could not grasp the rope")
-        self.world.carry(path, lift=lift)
+        turn = 0.0
+        if heading is not None:
+            turn = float(np.arctan2(heading[1], heading[0]) - np.arctan2(tangent[1], tangent[0]))
+            turn = (turn + np.pi) % (2 * np.pi) - np.pi
+        self.world.carry(path, lift=lift, turn=turn)
         self.world.let_go()
 
     def free_end(self, step: Step, state: State, clear: Observation, now: Observation, pulled: float,
@@ -354,7 +435,7 @@ class Runner:
                 self.free_end(step, state, clear, obs, pulled, record)
             else:
                 move = self.move_for(step, state, clear, record.increments)
-                self.carry(clear, move.at, obs, move.path, move.lift, record)
+                self.carry(clear, move.at, obs, move.path, move.lift, record, move.heading)
                 record.increments += 1
                 carried += self.increment
                 pulled += move.length

@@ -92,8 +92,7 @@ def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[int]]:
     """The trace as one polyline in table coordinates from E_l, the rope-top height along it,
     and the index in it of every crossing passage (its junction centre)."""
     graph, view = seen.graph, seen.view
-    side = 0 if graph.strands[seen.start].ends[0] is None else 1
-    pieces = [graph.leaving((seen.start, side))]
+    pieces = [graph.leaving(seen.start)]
     marks = []
     for p in seen.passages:
         pieces.append(graph.junctions[p.junction].centre[None, :])

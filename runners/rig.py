@@ -68,15 +68,17 @@ class ArmWorld(RopeWorld):
         nearest = min(free, key=lambda i: float(np.linalg.norm(verts[i] - tip)))
         return self.hand.grasp(self.model, self.data, nearest)
 
-    def carry(self, path: list[np.ndarray], lift: float = 0.0, speed: float = 0.05) -> bool:
+    def carry(self, path: list[np.ndarray], lift: float = 0.0, speed: float = 0.05, turn: float = 0.0) -> bool:
         """Move the held rope through the offsets ``path`` (m, in the plane, from where it was
-        grasped), ``lift`` m higher on the way, and put it down at the last one."""
+        grasped), ``lift`` m higher on the way, turning the hand by ``turn`` rad about the
+        vertical on the last leg, and put it down at the last one."""
         start = self.controller.pos_cmd.copy()
         ok = True
         if lift > 0:
             self.controller.move_to(start + [0.0, 0.0, lift], speed=speed)
-        for shift in path:
-            ok = self.controller.move_to(start + [shift[0], shift[1], lift], speed=speed) and ok
+        for k, shift in enumerate(path):
+            yaw = self.controller.yaw_cmd + turn if turn and k == len(path) - 1 else None
+            ok = self.controller.move_to(start + [shift[0], shift[1], lift], yaw, speed=speed) and ok
         if lift > 0:
             self.controller.move_to(start + [path[-1][0], path[-1][1], 0.0], speed=speed / 2)
         return ok

@@ -284,14 +284,13 @@ def touch_pairings(graph: SkeletonGraph, junction: int, reach: float) -> list[di
 
 
 def trace(
-    graph: SkeletonGraph, start: int, pairing: dict[int, dict], touches: frozenset[int] = frozenset()
+    graph: SkeletonGraph, start: tuple[int, int], pairing: dict[int, dict], touches: frozenset[int] = frozenset()
 ) -> list[Passage2D]:
-    """Walk from the strand ``start`` (whose side 0 or 1 is a rope end) to the other rope end;
+    """Walk from the rope end ``start`` (a strand and its loose side) to the other rope end;
     the passages through ``touches`` (junctions where strands only touch) are not crossings."""
-    side = 0 if graph.strands[start].ends[0] is None else 1
-    port = (start, side)
+    port = start
     passages: list[Passage2D] = []
-    used = {start}
+    used = {start[0]}
     while True:
         arrive = graph.other_side(port)
         junction = graph.strands[arrive[0]].ends[arrive[1]]
@@ -593,8 +592,9 @@ def find_rope(rgb: np.ndarray, heights: np.ndarray | None = None) -> tuple[np.nd
     return rope, clamp
 
 
-def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View | None = None) -> int:
-    """The strand holding E_l: its loose end is the one next to the clamp."""
+def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View | None = None) -> tuple[int, int]:
+    """E_l: the loose end (strand and side) next to the clamp.  The side matters when one
+    strand has both loose ends (no crossing): the walk must start at the clamped one."""
     loose = [(k, side) for k, s in enumerate(graph.strands) for side in (0, 1) if s.ends[side] is None]
     if len(loose) != 2:
         ends = [graph.leaving(port)[0] for port in loose[:6]]
@@ -607,7 +607,7 @@ def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View |
     best = int(np.argmin(gaps))
     if gaps[best] > 3.0 * width or abs(gaps[0] - gaps[1]) < width:
         raise Ambiguous("cannot tell which rope end is held by the clamp")
-    return loose[best][0]
+    return loose[best]
 
 
 @dataclass(frozen=True)
@@ -617,7 +617,7 @@ class Trace:
 
     view: View
     graph: SkeletonGraph
-    start: int  # the strand that holds E_l
+    start: tuple[int, int]  # E_l: the strand that holds it and its side
     passages: list[Passage2D]
     state: State
     crossings: tuple[SeenCrossing, ...]
