@@ -59,10 +59,10 @@ def straight_rope(params: WorldParams) -> Drawing:
     open towards the lower left and a little off the view's centre, so that the loop of a
     knot made near E_l, and the end led out of it, stay in view."""
     radius = 0.18  # m: the arc's radius, the rope spans 255 degrees of it at 0.8 m
-    centre = np.array([0.05, -0.01])
-    t = -np.pi / 2 + np.linspace(0.0, params.length / radius, 400)
+    centre = np.array([0.1, -0.1])
+    t = np.radians(154.0) - np.linspace(0.0, params.length / radius, 400)
     points = centre + radius * np.column_stack([np.cos(t), np.sin(t)])
-    return Drawing(STRAIGHT, points[::-1].copy(), (), params.radius, clearance=radius)
+    return Drawing(STRAIGHT, points, (), params.radius, clearance=radius)
 
 
 def caption_frames(frames: list[Frame], size: int = 350, crop: int = 700) -> list[np.ndarray]:

@@ -285,10 +285,7 @@ class Runner:
         if end_on_top:
             kink = not any(min(s_l, s_u) < a < max(s_l, s_u) for a in obs.passage_arcs)
             steps = done
-            if kink and done == 0:  # the loop: D_i^u laid beside D_i^l, on the end's side
-                return Move(s_u, [obs.point(s_l) - 0.03 * m - obs.point(s_u)], lift=0.01)
             if kink:
-                steps -= 1
                 before = max([0.0, *(a for a in obs.passage_arcs if a < s_l)])
                 s_other = s_l - 0.4 * (s_l - before)
             x = obs.point(s_other)
@@ -297,15 +294,16 @@ class Runner:
             start = obs.point(at)
             path = [x - 0.04 * m - start, x + 0.04 * m - start, x + beyond * m - start]
             return Move(at, path, lift=0.03, heading=outward * m)
-        if done == 0:  # the tip laid 3 cm off D_i^u's strand, pointing at it
+        if done % 2 == 0:  # the tip laid 3 cm off D_i^u's strand, pointing at it
             at = tip - outward * 0.015
             a = obs.point(s_u)
             start = obs.point(at)
             return Move(at, [a + 0.07 * m - start, a + 0.03 * m - start], lift=0.02, heading=-outward * m)
-        # D_i^u's strand, where it is nearest the tip, lifted and carried over the tip.
+        # D_i^u's strand, where it is nearest the tip, lifted and carried over the tip (again
+        # from a laid tip, a centimetre further, if the state did not change).
         near = np.linspace(s_u - 0.05, s_u + 0.05, 41)
         held = float(near[np.argmin([np.linalg.norm(obs.point(a) - obs.point(tip)) for a in near])])
-        return Move(held, [(0.07 + self.increment * (done - 1)) * across(held)], lift=0.03)
+        return Move(held, [(0.07 + 0.01 * (done // 2)) * across(held)], lift=0.03)
 
     def room(self, x: np.ndarray, direction: np.ndarray) -> float:
         """How far (m) from ``x`` along ``direction`` the camera's view reaches."""
@@ -357,6 +355,11 @@ class Runner:
         if heading is not None:
             turn = float(np.arctan2(heading[1], heading[0]) - np.arctan2(tangent[1], tangent[0]))
             turn = (turn + np.pi) % (2 * np.pi) - np.pi
+            # The held piece leads the end along ``heading``: held beside the planned place, it is
+            # carried to the planned places shifted back along ``heading`` by as much, so the end
+            # goes where it was planned to.
+            offset = clear.point(at) - clear.point(at + shift) + shift * heading
+            path = [p + offset for p in path]
         self.world.carry(path, lift=lift, turn=turn)
         self.world.let_go()
 
