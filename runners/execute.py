@@ -37,6 +37,7 @@ class Move:
     path: list[np.ndarray]  # (2,) offsets (m) on the table through which the held point is carried
     lift: float  # m: carry it this high on the way (over the strands it passes)
     heading: np.ndarray | None = None  # turn the hand on the way so the held rope ends up along this
+    glide: bool = False  # come down along the last leg, not straight down (ArmWorld.carry)
 
     @property
     def length(self) -> float:
@@ -96,9 +97,9 @@ def _perpendicular(v: np.ndarray) -> np.ndarray:
     return np.array([-v[1], v[0]])
 
 
-def _ray_hit(a: np.ndarray, d: np.ndarray, line: np.ndarray, allowed: np.ndarray) -> np.ndarray | None:
-    """The first point where the ray from ``a`` along ``d`` crosses a piece of the polyline
-    ``line`` that starts at an ``allowed`` vertex (None if it crosses none)."""
+def _ray_hit(a: np.ndarray, d: np.ndarray, line: np.ndarray, allowed: np.ndarray) -> float | None:
+    """Arc length (along ``line``) of the first piece of the polyline, among those starting at
+    an ``allowed`` vertex, that the ray from ``a`` along ``d`` crosses (None if none)."""
     p, e = line[:-1], line[1:] - line[:-1]
     denominator = d[0] * e[:, 1] - d[1] * e[:, 0]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -107,7 +108,22 @@ def _ray_hit(a: np.ndarray, d: np.ndarray, line: np.ndarray, allowed: np.ndarray
     hit = (np.abs(denominator) > 1e-12) & (t > 0.01) & (r >= 0) & (r < 1) & allowed[:-1]
     if not hit.any():
         return None
-    return a + float(t[hit].min()) * d
+    k = int(np.flatnonzero(hit)[np.argmin(t[hit])])
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(e, axis=1))])
+    return float(arc[k] + r[k] * np.linalg.norm(e[k]))
+
+
+def _segment_hits(a: np.ndarray, b: np.ndarray, line: np.ndarray, skip: np.ndarray) -> int:
+    """How many pieces of the polyline ``line`` (not those starting at a ``skip`` vertex) the
+    segment a-b crosses."""
+    p, e = line[:-1], line[1:] - line[:-1]
+    d = b - a
+    denominator = d[0] * e[:, 1] - d[1] * e[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = ((p[:, 0] - a[0]) * e[:, 1] - (p[:, 1] - a[1]) * e[:, 0]) / denominator
+        r = ((p[:, 0] - a[0]) * d[1] - (p[:, 1] - a[1]) * d[0]) / denominator
+    hit = (np.abs(denominator) > 1e-12) & (t >= 0) & (t <= 1) & (r >= 0) & (r < 1) & ~skip[:-1]
+    return int(hit.sum())
 
 
 @dataclass
@@ -288,12 +304,19 @@ class Runner:
             if kink:
                 before = max([0.0, *(a for a in obs.passage_arcs if a < s_l)])
                 s_other = s_l - 0.4 * (s_l - before)
-            x = obs.point(s_other)
-            beyond = min(abs(tip - s_u), self.room(x, m) - 0.04) + self.increment * steps
             at = tip - outward * 0.02
             start = obs.point(at)
+            if kink:
+                x = obs.point(s_other)
+                beyond = min(abs(tip - s_u), self.room(x, m) - 0.04) + self.increment * steps
+            else:
+                beyond = min(abs(tip - s_u), 0.06) + self.increment * steps
+                s_other = self.clear_place(obs, state, (c, "l"), across, beyond, outward)
+                x, m = obs.point(s_other), across(s_other)
             path = [x - 0.04 * m - start, x + 0.04 * m - start, x + beyond * m - start]
-            return Move(at, path, lift=0.03, heading=outward * m)
+            # The end is turned to lead across at the kink only; elsewhere it trails as it lies
+            # (turned inside a knot, the held piece curls the rope behind it).
+            return Move(at, path, lift=0.03, heading=outward * m if kink else None, glide=not kink)
         if done % 2 == 0:  # the tip laid 3 cm off D_i^u's strand, pointing at it
             at = tip - outward * 0.015
             a = obs.point(s_u)
@@ -314,22 +337,43 @@ class Runner:
             reach = [(np.sign(d) * half - o) / d for o, d in zip(offset, direction) if abs(d) > 1e-9]
         return float(min(reach))
 
-    def meet(self, obs: Observation, state: State, point: tuple[int, str], a: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """Where the ray from ``a`` along ``d`` first meets the stretch of the observed rope that
-        lies between the passages flanking the dividing point ``point`` (2 cm clear of them)."""
+    def clear_place(self, obs: Observation, state: State, point: tuple[int, str],
+                    across: Callable[[float], np.ndarray], beyond: float, outward: float) -> float:  # fmt: skip
+        """Where on the observed rope the end crosses for the dividing point ``point``: on the
+        stretch between the passages that flank it, where the end's piece, led on straight from
+        its last crossing (as it runs there), meets the stretch, if that lead and the carry
+        across (to 4 cm short of it, then along ``across`` and ``beyond`` on) meet no other rope;
+        otherwise the place nearest the drawing's that such a lead reaches.  A place from the
+        drawing alone could lie beside the end, or where the rope has a bend, and the piece
+        trailed there would curl or drag the bend along."""
         assert self.dividing is not None
         f = self.dividing[point]
         before = [obs.symbol_arc(i) for i, p in enumerate(state.passages) if self.dividing[(p.label, p.part)] < f]
         after = [obs.symbol_arc(i) for i, p in enumerate(state.passages) if self.dividing[(p.label, p.part)] > f]
         lo, hi = max([0.0, *before]) + 0.02, min([*after, obs.length]) - 0.02
-        inside = (obs.arc >= lo) & (obs.arc <= hi)
-        far = _ray_hit(a, d, obs.line, inside)
-        if far is None:
-            raise StepFailed(f"the end's line does not meet the rope where {point} lies")
-        return far
+        last = obs.symbol_arc(len(state) - 1 if outward > 0 else 0)  # the end's last crossing
+        own = (obs.arc - last) * outward > -0.03  # the end's own piece
+        origin, line = obs.point(last), obs.line
+
+        def hits(s: float) -> int | None:
+            x, m = obs.point(s), across(s)
+            short, far = x - 0.04 * m, x + beyond * m
+            if (short - origin) @ m <= 0:
+                return None  # the lead would come at it from the wrong side
+            other = own | (np.abs(obs.arc - s) < 0.03)
+            return _segment_hits(origin, short, line, other) + _segment_hits(short, far, line, other)
+
+        ahead = _ray_hit(origin, outward * obs.tangent(last), line, (obs.arc >= lo) & (obs.arc <= hi))
+        if ahead is not None and hits(ahead) == 0:
+            return ahead
+        wanted = self.dividing_arc(point, state, obs)
+        places = [(h, abs(s - wanted), float(s)) for s in np.arange(lo, hi, 0.01) if (h := hits(s)) is not None]
+        if not places:
+            raise StepFailed(f"no place on the rope for {point} that the end can reach from the right side")
+        return min(places)[2]
 
     def carry(self, clear: Observation, at: float, now: Observation, path: list[np.ndarray], lift: float,
-              record: StepRecord, heading: np.ndarray | None = None) -> None:  # fmt: skip
+              record: StepRecord, heading: np.ndarray | None = None, glide: bool = False) -> None:  # fmt: skip
         """Grasp the rope at arc ``at`` of the ``clear`` view, where it is seen ``now`` (fingers
         along the tangent), carry it through the offsets ``path`` (turning the hand so that the
         tangent there ends along ``heading``), release it and rise.
@@ -360,7 +404,7 @@ class Runner:
             # goes where it was planned to.
             offset = clear.point(at) - clear.point(at + shift) + shift * heading
             path = [p + offset for p in path]
-        self.world.carry(path, lift=lift, turn=turn)
+        self.world.carry(path, lift=lift, turn=turn, glide=glide)
         self.world.let_go()
 
     def free_end(self, step: Step, state: State, clear: Observation, now: Observation, pulled: float,
@@ -388,6 +432,20 @@ class Runner:
         side = normal if crowd[0] <= crowd[1] else -normal
         self.say("pushing the end off the strand it lies against")
         self.carry(clear, s, now, [0.015 * side], 0.01, record)
+        record.retries += 1
+
+    def draw_on(self, now: Observation, put: np.ndarray, direction: np.ndarray, record: StepRecord) -> None:
+        """After a crossing move the eye may be unsure where the end lies against a strand;
+        the move is not repeated from the last clear view (the knot has moved since).  The end
+        is taken where the hand put it down and drawn on 2 cm the same way, which parts it from
+        the strand and lays the piece it trails straight."""
+        xy, top = now.snap(put)
+        z = max(top - self.world.params.radius, self.world.params.radius)
+        self.say("drawing the end on, clear of the strand it lies against")
+        if not self.world.pick(xy, float(np.arctan2(direction[1], direction[0])), z):
+            raise StepFailed("the hand could not grasp the end where it put it")
+        self.world.carry([0.02 * direction], lift=0.0)
+        self.world.let_go()
         record.retries += 1
 
     def bring_into_view(self, now: Observation, record: StepRecord) -> None:
@@ -431,14 +489,20 @@ class Runner:
         predicted = expected.relabelled() if expected is not None else None
         carried, pulled, unclear = 0.0, 0.0, 0
         clear = obs
+        put: tuple[np.ndarray, np.ndarray] | None = None  # where and which way a CO move left the end
         while carried < self.bound:
             if obs.out_of_view and obs.state is None:
                 self.bring_into_view(obs, record)
             elif unclear % 2 == 1 and step.op == "UO_IV":
                 self.free_end(step, state, clear, obs, pulled, record)
+            elif unclear and put is not None:
+                self.draw_on(obs, *put, record)
             else:
                 move = self.move_for(step, state, clear, record.increments)
-                self.carry(clear, move.at, obs, move.path, move.lift, record, move.heading)
+                self.carry(clear, move.at, obs, move.path, move.lift, record, move.heading, move.glide)
+                if step.op == "CO_IV" and move.glide:
+                    legs = [np.zeros(2), *move.path]
+                    put = clear.point(move.at) + legs[-1], (legs[-1] - legs[-2]) / np.linalg.norm(legs[-1] - legs[-2])
                 record.increments += 1
                 carried += self.increment
                 pulled += move.length

@@ -68,10 +68,14 @@ class ArmWorld(RopeWorld):
         nearest = min(free, key=lambda i: float(np.linalg.norm(verts[i] - tip)))
         return self.hand.grasp(self.model, self.data, nearest)
 
-    def carry(self, path: list[np.ndarray], lift: float = 0.0, speed: float = 0.05, turn: float = 0.0) -> bool:
+    def carry(
+        self, path: list[np.ndarray], lift: float = 0.0, speed: float = 0.05, turn: float = 0.0, glide: bool = False
+    ) -> bool:
         """Move the held rope through the offsets ``path`` (m, in the plane, from where it was
         grasped), ``lift`` m higher on the way, turning the hand by ``turn`` rad about the
-        vertical on the last leg, and put it down at the last one."""
+        vertical on the last leg, and put it down at the last one: straight down, or with
+        ``glide`` on along the last leg as far again as it is high (the rope it trails is laid
+        down taut instead of falling in a curl)."""
         start = self.controller.pos_cmd.copy()
         ok = True
         if lift > 0:
@@ -80,7 +84,10 @@ class ArmWorld(RopeWorld):
             yaw = self.controller.yaw_cmd + turn if turn and k == len(path) - 1 else None
             ok = self.controller.move_to(start + [shift[0], shift[1], lift], yaw, speed=speed) and ok
         if lift > 0:
-            self.controller.move_to(start + [path[-1][0], path[-1][1], 0.0], speed=speed / 2)
+            last = np.asarray(path[-1], dtype=float)
+            leg = last - (np.asarray(path[-2], dtype=float) if len(path) > 1 else np.zeros(2))
+            on = lift * leg / np.linalg.norm(leg) if glide and np.linalg.norm(leg) > 1e-9 else np.zeros(2)
+            self.controller.move_to(start + [*(last + on), 0.0], speed=speed / 2)
         return ok
 
     def let_go(self) -> None:
