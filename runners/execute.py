@@ -273,60 +273,69 @@ class Runner:
         """CO_IV(i) with one hand (Sec. V): the end's piece is laid over, or under, the other
         strand at the dividing points, from the side that gives crossing i the goal's sign.
 
-        Up-end crossing (the end's passage D_i^u on top): the end, held 2 cm from its tip, is
-        lifted and carried across D_i^l and on, by the rope the goal has beyond D_i^u (as far as
-        the view allows), so that the rope it trails lies over D_i^l.  A crossing that makes a
-        kink (no passage between D_i^l and D_i^u) first needs a loop: D_i^u is laid beside
-        D_i^l, on the side the end comes from, and the end crosses a little before D_i^l.
-        Down-end crossing (the end underneath): as the paper says, the upper part is grasped.
-        The end is first laid with its tip pointing at D_i^u, 3 cm off it on the side it must
-        come from; then D_i^u's strand is lifted and carried over the tip.
-        A move that leaves the state unchanged is repeated, an increment further."""
+        The side follows from the sign: the end's piece crosses the other strand (tangent t in
+        arc order) in the direction m = -sign * outward * perp(t), because cross(upper, lower)
+        of the arc-order tangents is the sign.  A move that leaves the state unchanged is made
+        again from the new view, a centimetre further."""
         if self.dividing is None:
             raise StepFailed("CO steps need the goal's dividing points")
         (c,) = step.crossings
         outward = 1.0 if step.end == "right" else -1.0  # arc direction from the crossing towards the end
         tip = obs.symbol_arc(len(state) if outward > 0 else -1)
         s_u, s_l = (self.dividing_arc((c, part), state, obs) for part in ("u", "l"))
-        end_on_top = abs(tip - s_u) < abs(tip - s_l)
-        # The direction m in which the end's piece crosses the other strand (tangent t there):
-        # cross(upper, lower) in arc order must be the sign, which gives m = -sign*outward*perp(t).
         sign = self.goal.sign(c)
-        s_other = s_l if end_on_top else s_u
 
         def across(s: float) -> np.ndarray:
             return -sign * outward * _perpendicular(obs.tangent(s))
 
-        m = across(s_other)
-        if end_on_top:
-            kink = not any(min(s_l, s_u) < a < max(s_l, s_u) for a in obs.passage_arcs)
-            steps = done
-            if kink:
-                before = max([0.0, *(a for a in obs.passage_arcs if a < s_l)])
-                s_other = s_l - 0.4 * (s_l - before)
-            at = tip - outward * 0.02
-            start = obs.point(at)
-            if kink:
-                x = obs.point(s_other)
-                beyond = min(abs(tip - s_u), self.room(x, m) - 0.04) + self.increment * steps
-            else:
-                beyond = min(abs(tip - s_u), 0.06) + self.increment * steps
-                s_other = self.clear_place(obs, state, (c, "l"), across, beyond, outward)
-                x, m = obs.point(s_other), across(s_other)
+        at = tip - outward * 0.02  # the end is held 2 cm from its tip
+        start = obs.point(at)
+        if abs(tip - s_u) > abs(tip - s_l):
+            return self._tuck_under(obs, tip, s_u, across, outward, done)
+        if any(min(s_l, s_u) < a < max(s_l, s_u) for a in obs.passage_arcs):
+            # Over a strand inside the knot: where the end's line from its last crossing meets
+            # the stretch of D_i^l (clear_place), across it and 6 cm on, then laid down gliding
+            # so that the piece it trails lies taut.  The end is not turned: turned inside a
+            # knot, the held piece curls the rope behind it.
+            beyond = min(abs(tip - s_u), 0.06) + self.increment * done
+            x_at = self.clear_place(obs, state, (c, "l"), across, beyond, outward)
+            x, m = obs.point(x_at), across(x_at)
             path = [x - 0.04 * m - start, x + 0.04 * m - start, x + beyond * m - start]
-            # The end is turned to lead across at the kink only; elsewhere it trails as it lies
-            # (turned inside a knot, the held piece curls the rope behind it).
-            return Move(at, path, lift=0.03, heading=outward * m if kink else None, glide=not kink)
-        if done % 2 == 0:  # the tip laid 3 cm off D_i^u's strand, pointing at it
+            return Move(at, path, lift=0.03, glide=True)
+        # A kink (no passage between D_i^l and D_i^u): the end, turned to lead, is carried across
+        # the strand a little before D_i^l (towards the passage before it), and on by the rope the
+        # goal has beyond D_i^u, as far as the camera's view allows; the rope it trails closes
+        # the loop.
+        before = max([0.0, *(a for a in obs.passage_arcs if a < s_l)])
+        x, m = obs.point(s_l - 0.4 * (s_l - before)), across(s_l)
+        beyond = min(abs(tip - s_u), self.room(x, m) - 0.04) + self.increment * done
+        path = [x - 0.04 * m - start, x + 0.04 * m - start, x + beyond * m - start]
+        return Move(at, path, lift=0.03, heading=outward * m)
+
+    def _tuck_under(self, obs: Observation, tip: float, s_u: float, across: Callable[[float], np.ndarray],
+                    outward: float, done: int) -> Move:  # fmt: skip
+        """A down-end CO_IV (the end underneath).  As the paper says, the upper part is grasped:
+        the end is first laid 3 cm off D_i^u's strand with its tip pointing at it, from the side
+        it must come from; then that strand, where it is nearest the tip, is lifted and carried
+        over the tip.  If the state did not change, the tip is laid again and the strand carried
+        a centimetre further."""
+        if done % 2 == 0:
             at = tip - outward * 0.015
-            a = obs.point(s_u)
-            start = obs.point(at)
+            a, m, start = obs.point(s_u), across(s_u), obs.point(at)
             return Move(at, [a + 0.07 * m - start, a + 0.03 * m - start], lift=0.02, heading=-outward * m)
-        # D_i^u's strand, where it is nearest the tip, lifted and carried over the tip (again
-        # from a laid tip, a centimetre further, if the state did not change).
         near = np.linspace(s_u - 0.05, s_u + 0.05, 41)
         held = float(near[np.argmin([np.linalg.norm(obs.point(a) - obs.point(tip)) for a in near])])
         return Move(held, [(0.07 + 0.01 * (done // 2)) * across(held)], lift=0.03)
+
+    def stretch(self, point: tuple[int, str], state: State, obs: Observation) -> tuple[float, float]:
+        """The arcs of the observed rope between which the dividing point ``point`` may lie:
+        the passages (or ends) that flank it in the goal, 2 cm clear of them."""
+        assert self.dividing is not None
+        f = self.dividing[point]
+        fractions = [self.dividing[(p.label, p.part)] for p in state.passages]
+        before = [obs.symbol_arc(i) for i, g in enumerate(fractions) if g < f]
+        after = [obs.symbol_arc(i) for i, g in enumerate(fractions) if g > f]
+        return max([0.0, *before]) + 0.02, min([*after, obs.length]) - 0.02
 
     def room(self, x: np.ndarray, direction: np.ndarray) -> float:
         """How far (m) from ``x`` along ``direction`` the camera's view reaches."""
@@ -346,11 +355,7 @@ class Runner:
         otherwise the place nearest the drawing's that such a lead reaches.  A place from the
         drawing alone could lie beside the end, or where the rope has a bend, and the piece
         trailed there would curl or drag the bend along."""
-        assert self.dividing is not None
-        f = self.dividing[point]
-        before = [obs.symbol_arc(i) for i, p in enumerate(state.passages) if self.dividing[(p.label, p.part)] < f]
-        after = [obs.symbol_arc(i) for i, p in enumerate(state.passages) if self.dividing[(p.label, p.part)] > f]
-        lo, hi = max([0.0, *before]) + 0.02, min([*after, obs.length]) - 0.02
+        lo, hi = self.stretch(point, state, obs)
         last = obs.symbol_arc(len(state) - 1 if outward > 0 else 0)  # the end's last crossing
         own = (obs.arc - last) * outward > -0.03  # the end's own piece
         origin, line = obs.point(last), obs.line

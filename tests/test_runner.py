@@ -7,11 +7,15 @@ import pytest
 pytest.importorskip("mujoco")
 pytest.importorskip("cv2")
 
-from knotasp.runners.demos import STRAIGHT, noisy, simulate  # noqa: E402
+from dataclasses import replace  # noqa: E402
+
+import numpy as np  # noqa: E402
+from knotasp.runners.demos import STRAIGHT, noisy, simulate, straight_rope  # noqa: E402
 from knotasp.runners.execute import Runner  # noqa: E402
+from knotasp.runners.observe import observe  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
-from knotasp.sim.world import WorldParams  # noqa: E402
+from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
 
 from knotasp.drawing import draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
@@ -91,3 +95,32 @@ def test_recovers_when_the_rope_is_moved_between_steps() -> None:
     assert result.replans >= 1 and result.success, result.message
     assert true_state(runner.world.vertices()) == STRAIGHT
     runner.world.close()
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+def test_a_rope_without_crossings_is_walked_from_the_clamp(reverse: bool) -> None:
+    """With no crossing the skeleton is one strand with two loose ends; the observed line must
+    still start at the clamped end (tying starts from such a rope), whichever way it is laid."""
+    params = WorldParams()
+    drawing = straight_rope(params)
+    if reverse:  # the same arc laid from its other end: E_l is where E_r was
+        drawing = replace(drawing, points=drawing.points[::-1].copy())
+    world = RopeWorld(params)
+    world.lay(drawing, settle=0.5)
+    rgb, depth = world.render()
+    seen = observe(rgb, depth, world.camera)
+    clamp, free = world.vertices()[0, :2], world.vertices()[-1, :2]
+    assert seen.state == STRAIGHT
+    assert np.linalg.norm(seen.line[0] - clamp) < 0.01 and np.linalg.norm(seen.line[-1] - free) < 0.01
+    world.close()
+
+
+def test_ties_the_overhand_of_fig7() -> None:
+    """Tying, as ``knotasp simulate tie fig7`` runs it: three CO_IV steps of the right end from
+    a straight rope, each reaching the plan's next state; the seen and true final state is the
+    Fig. 7 objective."""
+    goal = resolve_state("fig7")
+    report = simulate("tie", goal, seed=0)
+    assert report["success"], report
+    assert report["true_final"] == goal.relabelled().ascii() == report["final"], report
+    assert [s["op"] for s in report["steps"]] == ["CO_IV"] * 3 and report["replans"] == 0, report
