@@ -65,7 +65,7 @@ def straight_rope(params: WorldParams) -> Drawing:
     return Drawing(STRAIGHT, points, (), params.radius, clearance=radius)
 
 
-def caption_frames(frames: list[Frame], size: int = 350, crop: int = 700) -> list[np.ndarray]:
+def caption_frames(frames: list[Frame], size: int = 400, crop: int = 800) -> list[np.ndarray]:
     """Camera frames cropped to the middle of the table, scaled, with their caption written on."""
     out = []
     for rgb, caption in frames:
