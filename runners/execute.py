@@ -534,7 +534,7 @@ class Runner:
     def run(self, plan: Plan) -> RunResult:
         result = RunResult(False, None)
         obs = self.clear_look("start")
-        k = 0
+        k, relooks = 0, 0
         while True:
             if self.reached(obs.state):
                 result.success, result.final = True, obs.state
@@ -548,8 +548,15 @@ class Runner:
                 try:
                     plan, k = self.plan_from(obs.state), 0
                 except NoPlan as why:
-                    result.final, result.message = obs.state, str(why)
-                    return result
+                    # A state no plan leaves may be a misreading (the crossings of a tight knot
+                    # lie close): look once more, after a longer settle, before giving up.
+                    again = self.look("no plan from what was seen: looking again") if relooks < 2 else obs
+                    relooks += 1
+                    if again.state is None or again.state == obs.state or again.touching:
+                        result.final, result.message = obs.state, str(why)
+                        return result
+                    obs = again
+                    continue
                 result.replans += 1
             if len(result.steps) >= self.max_steps:
                 result.final, result.message = obs.state, f"stopped after {self.max_steps} steps"
