@@ -97,33 +97,34 @@ def _perpendicular(v: np.ndarray) -> np.ndarray:
     return np.array([-v[1], v[0]])
 
 
-def _ray_hit(a: np.ndarray, d: np.ndarray, line: np.ndarray, allowed: np.ndarray) -> float | None:
-    """Arc length (along ``line``) of the first piece of the polyline, among those starting at
-    an ``allowed`` vertex, that the ray from ``a`` along ``d`` crosses (None if none)."""
+def _line_crossings(a: np.ndarray, d: np.ndarray, line: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the line a + t d crosses each piece of the polyline ``line``: ``t`` along d, ``r``
+    along the piece (0 to 1 inside it), and whether the two are not parallel."""
     p, e = line[:-1], line[1:] - line[:-1]
     denominator = d[0] * e[:, 1] - d[1] * e[:, 0]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = ((p[:, 0] - a[0]) * e[:, 1] - (p[:, 1] - a[1]) * e[:, 0]) / denominator
         r = ((p[:, 0] - a[0]) * d[1] - (p[:, 1] - a[1]) * d[0]) / denominator
-    hit = (np.abs(denominator) > 1e-12) & (t > 0.01) & (r >= 0) & (r < 1) & allowed[:-1]
+    return t, r, np.abs(denominator) > 1e-12
+
+
+def _ray_hit(a: np.ndarray, d: np.ndarray, line: np.ndarray, allowed: np.ndarray) -> float | None:
+    """Arc length (along ``line``) of the first piece of the polyline, among those starting at
+    an ``allowed`` vertex, that the ray from ``a`` along ``d`` crosses (None if none)."""
+    t, r, valid = _line_crossings(a, d, line)
+    hit = valid & (t > 0.01) & (r >= 0) & (r < 1) & allowed[:-1]
     if not hit.any():
         return None
     k = int(np.flatnonzero(hit)[np.argmin(t[hit])])
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(e, axis=1))])
-    return float(arc[k] + r[k] * np.linalg.norm(e[k]))
+    pieces = np.linalg.norm(np.diff(line, axis=0), axis=1)
+    return float(pieces[:k].sum() + r[k] * pieces[k])
 
 
 def _segment_hits(a: np.ndarray, b: np.ndarray, line: np.ndarray, skip: np.ndarray) -> int:
     """How many pieces of the polyline ``line`` (not those starting at a ``skip`` vertex) the
     segment a-b crosses."""
-    p, e = line[:-1], line[1:] - line[:-1]
-    d = b - a
-    denominator = d[0] * e[:, 1] - d[1] * e[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = ((p[:, 0] - a[0]) * e[:, 1] - (p[:, 1] - a[1]) * e[:, 0]) / denominator
-        r = ((p[:, 0] - a[0]) * d[1] - (p[:, 1] - a[1]) * d[0]) / denominator
-    hit = (np.abs(denominator) > 1e-12) & (t >= 0) & (t <= 1) & (r >= 0) & (r < 1) & ~skip[:-1]
-    return int(hit.sum())
+    t, r, valid = _line_crossings(a, b - a, line)
+    return int((valid & (t >= 0) & (t <= 1) & (r >= 0) & (r < 1) & ~skip[:-1]).sum())
 
 
 @dataclass
@@ -340,10 +341,8 @@ class Runner:
     def room(self, x: np.ndarray, direction: np.ndarray) -> float:
         """How far (m) from ``x`` along ``direction`` the camera's view reaches."""
         camera = self.world.camera
-        half = 0.5 * min(camera.width, camera.height) * camera.metres_per_pixel
         offset = x - camera.position[:2]
-        with np.errstate(divide="ignore"):
-            reach = [(np.sign(d) * half - o) / d for o, d in zip(offset, direction) if abs(d) > 1e-9]
+        reach = [(np.sign(d) * camera.half_view - o) / d for o, d in zip(offset, direction) if abs(d) > 1e-9]
         return float(min(reach))
 
     def clear_place(self, obs: Observation, state: State, point: tuple[int, str],
@@ -377,6 +376,21 @@ class Runner:
             raise StepFailed(f"no place on the rope for {point} that the end can reach from the right side")
         return min(places)[2]
 
+    def pick(self, xy: np.ndarray, top: float, along: np.ndarray) -> bool:
+        """Come down on the rope seen at ``xy`` with its top ``top`` m high, fingers ``along``."""
+        z = max(top - self.world.params.radius, self.world.params.radius)
+        return self.world.pick(xy, float(np.arctan2(along[1], along[0])), z)
+
+    def drag(self, xy: np.ndarray, top: float, along: np.ndarray, shift: np.ndarray, record: StepRecord,
+             failure: str) -> None:  # fmt: skip
+        """Take the rope seen at ``xy`` (fingers ``along``) and drag it by ``shift`` on the table
+        (a corrective move: it counts as a retry)."""
+        if not self.pick(xy, top, along):
+            raise StepFailed(failure)
+        self.world.carry([shift], lift=0.0)
+        self.world.let_go()
+        record.retries += 1
+
     def carry(self, clear: Observation, at: float, now: Observation, path: list[np.ndarray], lift: float,
               record: StepRecord, heading: np.ndarray | None = None, glide: bool = False) -> None:  # fmt: skip
         """Grasp the rope at arc ``at`` of the ``clear`` view, where it is seen ``now`` (fingers
@@ -393,10 +407,8 @@ class Runner:
                 self.say("grasp missed; looking again and trying beside it")
                 seen = self.look("after a missed grasp", attempts=1)
                 now = seen if seen.skeleton is not None and len(seen.skeleton) else now
-            xy, top = now.snap(clear.point(at + shift))
             tangent = clear.tangent(at + shift)
-            z = max(top - self.world.params.radius, self.world.params.radius)
-            if self.world.pick(xy, float(np.arctan2(tangent[1], tangent[0])), z):
+            if self.pick(*now.snap(clear.point(at + shift)), tangent):
                 break
         else:
             raise StepFailed("the hand could not grasp the rope")
@@ -444,36 +456,26 @@ class Runner:
         the move is not repeated from the last clear view (the knot has moved since).  The end
         is taken where the hand put it down and drawn on 2 cm the same way, which parts it from
         the strand and lays the piece it trails straight."""
-        xy, top = now.snap(put)
-        z = max(top - self.world.params.radius, self.world.params.radius)
         self.say("drawing the end on, clear of the strand it lies against")
-        if not self.world.pick(xy, float(np.arctan2(direction[1], direction[0])), z):
-            raise StepFailed("the hand could not grasp the end where it put it")
-        self.world.carry([0.02 * direction], lift=0.0)
-        self.world.let_go()
-        record.retries += 1
+        failure = "the hand could not grasp the end where it put it"
+        self.drag(*now.snap(put), direction, 0.02 * direction, record, failure)
 
     def bring_into_view(self, now: Observation, record: StepRecord) -> None:
         """Draw rope that reaches the edge of the camera's view back in: the seen rope nearest
         the edge is held 4 cm inside it and drawn towards the middle of the table."""
         camera = self.world.camera
-        half = 0.5 * min(camera.width, camera.height) * camera.metres_per_pixel
         xy = now.skeleton[:, :2] - camera.position[:2]
         edge = np.abs(xy).max(axis=1)
-        inside = np.flatnonzero(edge < half - 0.04)
+        inside = np.flatnonzero(edge < camera.half_view - 0.04)
         if not len(inside):
             raise StepFailed("the rope is out of the camera's view")
         k = inside[np.argmax(edge[inside])]
         near = xy[np.linalg.norm(xy - xy[k], axis=1) < 0.01]
         along = np.linalg.svd(near - near.mean(axis=0))[2][0]  # the rope's direction there
         self.say("drawing the rope back into the camera's view")
-        z = max(float(now.skeleton[k, 2]) - self.world.params.radius, self.world.params.radius)
-        grasp = now.skeleton[k, :2]
-        if not self.world.pick(grasp, float(np.arctan2(along[1], along[0])), z):
-            raise StepFailed("the hand could not grasp the rope at the edge of the view")
-        self.world.carry([-0.12 * xy[k] / np.linalg.norm(xy[k])], lift=0.0)
-        self.world.let_go()
-        record.retries += 1
+        inwards = -0.12 * xy[k] / np.linalg.norm(xy[k])
+        failure = "the hand could not grasp the rope at the edge of the view"
+        self.drag(now.skeleton[k, :2], float(now.skeleton[k, 2]), along, inwards, record, failure)
 
     # --- a step and a whole run ------------------------------------------------------------
 
@@ -505,7 +507,7 @@ class Runner:
             else:
                 move = self.move_for(step, state, clear, record.increments)
                 self.carry(clear, move.at, obs, move.path, move.lift, record, move.heading, move.glide)
-                if step.op == "CO_IV" and move.glide:
+                if move.glide:  # a crossing move inside the knot: remember where the end went
                     legs = [np.zeros(2), *move.path]
                     put = clear.point(move.at) + legs[-1], (legs[-1] - legs[-2]) / np.linalg.norm(legs[-1] - legs[-2])
                 record.increments += 1
@@ -550,9 +552,9 @@ class Runner:
                 except NoPlan as why:
                     # A state no plan leaves may be a misreading (the crossings of a tight knot
                     # lie close): look once more, after a longer settle, before giving up.
-                    again = self.look("no plan from what was seen: looking again") if relooks < 2 else obs
+                    again = self.look("no plan from what was seen: looking again") if relooks < 2 else None
                     relooks += 1
-                    if again.state is None or again.state == obs.state or again.touching:
+                    if again is None or again.state is None or again.state == obs.state or again.touching:
                         result.final, result.message = obs.state, str(why)
                         return result
                     obs = again

@@ -93,6 +93,11 @@ class Camera:
     def metres_per_pixel(self) -> float:
         return self.position[2] / self.focal
 
+    @property
+    def half_view(self) -> float:
+        """Half the side (m) of the square of table the camera sees, from its centre."""
+        return 0.5 * min(self.width, self.height) * self.metres_per_pixel
+
 
 def rope_xml(p: WorldParams) -> str:
     """The clamp (a mocap body holding the first rope edge) with the rope inside it."""
