@@ -38,6 +38,7 @@ class Move:
     lift: float  # m: carry it this high on the way (over the strands it passes)
     heading: np.ndarray | None = None  # turn the hand on the way so the held rope ends up along this
     glide: bool = False  # come down along the last leg, not straight down (ArmWorld.carry)
+    whole: bool = False  # the end is carried all the way at once: an unsure view is met by drawing it on
 
     @property
     def length(self) -> float:
@@ -143,6 +144,7 @@ class Runner:
     max_replans: int = 4
     max_steps: int = 12  # steps (planned or re-planned) in one run before giving up
     max_retries: int = 4  # failed grasps / unclear images per step
+    max_unclear: int = 12  # corrective moves on unclear views in one step (a long pull may need many)
     progress: Callable[[str], None] | None = None
     between_steps: Callable[[ArmWorld, int], None] | None = None  # tests: an unexpected event
     dividing: dict[tuple[int, str], float] | None = None  # tying: D_i^u, D_i^l as fractions of the rope
@@ -188,8 +190,10 @@ class Runner:
 
     # --- one increment ---------------------------------------------------------------------
 
-    def move_for(self, step: Step, state: State, obs: Observation, done: int) -> Move:
-        """The grasp point and carrying direction of ``step`` on the observed rope."""
+    def move_for(self, step: Step, state: State, obs: Observation, done: int, shortening: bool = False) -> Move:
+        """The grasp point and carrying direction of ``step`` on the observed rope (``done``
+        increments made; ``shortening``: the end seen beyond an uncrossing's crossing still
+        gets shorter)."""
         if step.op == "CO_IV":
             return self._cross(step, state, obs, done)
         if step.op != "UO_IV":
@@ -197,15 +201,29 @@ class Runner:
         grasp = default_grasp(step.grasps)
         if grasp is None or grasp.segment is None:
             raise StepFailed(f"{step} carries no segment grasp")
-        return self._uncross(step, grasp, state, obs, done)
+        return self._uncross(step, grasp, state, obs, done, shortening)
 
-    def _uncross(self, step: Step, grasp: Grasp, state: State, obs: Observation, done: int) -> Move:
+    @staticmethod
+    def terminal(step: Step, state: State) -> int:
+        """Symbol index of the passage of an uncrossing's crossing nearest the step's end."""
+        ends = [i for i, p in enumerate(state.passages) if p.label == step.crossings[0]]
+        return ends[-1] if step.end == "right" else ends[0]
+
+    def end_beyond(self, step: Step, state: State, obs: Observation) -> float:
+        """Length (m) of the observed rope from an uncrossing's crossing to the step's end."""
+        tip = obs.symbol_arc(len(state) if step.end == "right" else -1)
+        return abs(tip - obs.symbol_arc(self.terminal(step, state)))
+
+    def _uncross(self, step: Step, grasp: Grasp, state: State, obs: Observation, done: int,
+                 shortening: bool) -> Move:  # fmt: skip
         """UO_IV with one hand: the end is taken back out of the crossing.
 
         Up-end crossing (the terminal segment on top): the planner's ALONG grasp.  The terminal
         segment is held just past the crossing, lifted and carried back along the crossing's
         tangent, in one move, by the length of the end seen beyond the hold (plus an increment
-        more at every retry): the end trails the hand over the other strand.
+        more at every retry): the end trails the hand over the other strand.  If the view after
+        it is unclear, the end is drawn on from where the hand left it (``draw_on``): carried
+        again from the last clear view, it was dragged into new loops.
 
         Down-end crossing (the terminal segment underneath): the end must come out UNDER the other
         strand.  The rope is held just behind the crossing (on the segment leading into the end's
@@ -214,44 +232,48 @@ class Runner:
         grasp (the upper strand carried ACROSS towards the end), which was tried first: lifted or
         not, the held strand drags the whole small knot, the end with it (docs/runner.md).
         When the end lies along the other strand (a shallow crossing) pulling only drags both; so
-        after ``pulls`` increments the end is lifted and carried back as at an up-end crossing,
-        which turns the crossing over or removes it (the state seen then is re-planned from).
+        after ``pulls`` increments, once the end seen beyond the crossing stops getting shorter
+        (a long end slides out slowly but surely), the end is lifted and carried back as at an
+        up-end crossing, which turns the crossing over or removes it (the state seen then is
+        re-planned from).
         At a kink (the end leaves a loop of its own crossing, the last step of the case study)
         the first move depends on the loop.  If the loop is clearly longer than the end seen
         beyond the crossing (the pull is at most ``loop_share`` of it), the end is drawn out in
         one continuous pull from behind, by its length: the loop takes up the pushed rope.
         Otherwise the pull would push the whole loop, so the loop is turned over instead,
         mirrored across the end's line, which puts the end on top (the state seen is re-planned
-        from).  Pulls in increments follow if the state did not change.  Carrying the end, or
+        from).  Pulls in increments follow if the state did not change; every ``pulls`` of them
+        that leave the end no shorter, the loop is turned over.  Carrying the end, or
         the loop along the end (the planner's ACROSS), dropped the rope in new loops."""
         right = step.end == "right"
         outward = 1.0 if right else -1.0  # arc direction from the crossing towards the step's end
-        (c,) = step.crossings
-        ends = [i for i, p in enumerate(state.passages) if p.label == c]
-        terminal = ends[-1] if right else ends[0]
+        terminal = self.terminal(step, state)
         s0 = obs.symbol_arc(terminal)
         tip = obs.symbol_arc(len(state) if right else -1)  # the step's end
         previous = terminal - 1 if right else terminal + 1
-        loop = 0 <= previous < len(state) and state.passages[previous].label == c
+        loop = 0 <= previous < len(state) and state.passages[previous].label == step.crossings[0]
         # The planner says which kind of crossing it is: ALONG at an up-end, ACROSS at a down-end.
-        if grasp.motion == "along" or (done >= self.pulls and not loop):
+        if grasp.motion == "along" or (done >= self.pulls and not loop and not shortening):
             # The planner's ALONG grasp of the terminal segment: held past the crossing, lifted
             # and carried back over it in one go by the length of the end seen beyond the hold.
             at = s0 + outward * min(self.near, 0.5 * abs(tip - s0))
             reach = abs(tip - at) + self.near + self.increment * (done % self.pulls)
-            return Move(at, [-outward * reach * obs.tangent(s0)], lift=0.04)
+            return Move(at, [-outward * reach * obs.tangent(s0)], lift=0.04, whole=True)
         behind = obs.symbol_arc(previous)
         hold = s0 - outward * min(self.near, 0.5 * abs(s0 - behind))  # just behind the crossing
-        if loop and done == 0:
+        stalled = done >= self.pulls and done % self.pulls == 0 and not shortening
+        if loop and (done == 0 or stalled):
             pull = abs(tip - s0) + self.near
-            if pull <= self.loop_share * abs(s0 - behind):
+            self.say(f"a kink: the end needs a pull of {pull:.2f} m, its loop is {abs(s0 - behind):.2f} m")
+            if done == 0 and pull <= self.loop_share * abs(s0 - behind):
                 # A kink whose loop is clearly longer than the end: the end is drawn back out
                 # from under the crossing in one pull from behind, by its length, along its
                 # own line; the loop takes up what the hand pushes.
                 return Move(hold, [-outward * pull * obs.tangent(s0)], lift=0.0)
             # A kink at the end with the end underneath: turn the loop over (lift it at its far
             # side and lay it down mirrored across the end's line); the end is then on top and
-            # the next, re-planned step draws it back over.
+            # the next, re-planned step draws it back over.  Also where ``pulls`` pulls have
+            # left the end as long as it was: the pulls only drag the crossing along.
             at = 0.5 * (behind + s0)
             d = outward * obs.tangent(s0)  # along the end, out of the crossing
             v = obs.point(at) - obs.point(s0)
@@ -302,7 +324,7 @@ class Runner:
             x_at = self.clear_place(obs, state, (c, "l"), across, beyond, outward)
             x, m = obs.point(x_at), across(x_at)
             path = [x - 0.04 * m - start, x + 0.04 * m - start, x + beyond * m - start]
-            return Move(at, path, lift=0.03, glide=True)
+            return Move(at, path, lift=0.03, glide=True, whole=True)
         # A kink (no passage between D_i^l and D_i^u): the end, turned to lead, is carried across
         # the strand a little before D_i^l (towards the passage before it), and on by the rope the
         # goal has beyond D_i^u, as far as the camera's view allows; the rope it trails closes
@@ -433,9 +455,7 @@ class Runner:
         is held (from the last clear view, drawn back along the rope by what was pulled since;
         the tip if the eye gives no place) and pushed to the side with less rope."""
         right = step.end == "right"
-        (c,) = step.crossings
-        ends = [i for i, p in enumerate(state.passages) if p.label == c]
-        s0 = clear.symbol_arc(ends[-1] if right else ends[0]) - (pulled if right else -pulled)
+        s0 = clear.symbol_arc(self.terminal(step, state)) - (pulled if right else -pulled)
         lo, hi = (s0, clear.length - pulled - 0.01) if right else (pulled + 0.01, s0)
         arcs = np.linspace(lo, hi, 60) if hi > lo else np.array([hi])
         spot = now.unsure_at()
@@ -451,11 +471,29 @@ class Runner:
         self.carry(clear, s, now, [0.015 * side], 0.01, record)
         record.retries += 1
 
+    def part_tip(self, step: Step, now: Observation, record: StepRecord) -> None:
+        """A reading that is the goal only once the eye freed the step's end from a strand it
+        touches (``touching``) does not decide the goal, but it says where the end lies now:
+        its tip is taken 2 cm back and laid 3 cm further from the nearest rope beyond its own
+        last 6 cm (straight back along itself if it lies on that rope), so that the next view
+        shows it clear of the strand or under it."""
+        inward = -1.0 if step.end == "right" else 1.0  # arc direction from the tip into the rope
+        tip = now.length if step.end == "right" else 0.0
+        p = now.point(tip)
+        rest = now.line[(now.arc - tip) * inward > 0.06]
+        away = p - rest[np.argmin(np.linalg.norm(rest - p, axis=1))] if len(rest) else np.zeros(2)
+        if np.linalg.norm(away) < 0.004:
+            away = inward * now.tangent(tip)
+        self.say("the end may touch a strand: laying its tip clear")
+        self.carry(now, tip + inward * 0.02, now, [0.03 * away / np.linalg.norm(away)], 0.01, record)
+        record.retries += 1
+
     def draw_on(self, now: Observation, put: np.ndarray, direction: np.ndarray, record: StepRecord) -> None:
-        """After a crossing move the eye may be unsure where the end lies against a strand;
-        the move is not repeated from the last clear view (the knot has moved since).  The end
-        is taken where the hand put it down and drawn on 2 cm the same way, which parts it from
-        the strand and lays the piece it trails straight."""
+        """After a whole move (a crossing move inside the knot, an up-end carried back) the
+        eye may be unsure where the end lies against a strand; the move is not repeated from
+        the last clear view (the knot has moved since).  The end is taken where the hand put it
+        down and drawn on 2 cm the same way, which parts it from the strand and lays the piece
+        it trails straight."""
         self.say("drawing the end on, clear of the strand it lies against")
         failure = "the hand could not grasp the end where it put it"
         self.drag(*now.snap(put), direction, 0.02 * direction, record, failure)
@@ -496,18 +534,26 @@ class Runner:
         predicted = expected.relabelled() if expected is not None else None
         carried, pulled, unclear = 0.0, 0.0, 0
         clear = obs
-        put: tuple[np.ndarray, np.ndarray] | None = None  # where and which way a CO move left the end
-        while carried < self.bound:
+        put: tuple[np.ndarray, np.ndarray] | None = None  # where and which way a whole move left the end
+        beyond: list[float] = []  # an uncrossing: the end's length seen beyond its crossing, per clear view
+
+        def shortening() -> bool:  # the end seen beyond the crossing got 1 cm shorter in the last 2 views
+            return len(beyond) >= 3 and beyond[-3] - beyond[-1] > 0.01
+
+        # A long end may slide out slowly but surely: the bound is stretched (twice at most) for it.
+        while carried < self.bound or (shortening() and carried < 2 * self.bound):
             if obs.out_of_view and obs.state is None:
                 self.bring_into_view(obs, record)
+            elif obs.touching and obs.state is not None and self.reached(obs.state):
+                self.part_tip(step, obs, record)
             elif unclear % 2 == 1 and step.op == "UO_IV":
                 self.free_end(step, state, clear, obs, pulled, record)
             elif unclear and put is not None:
                 self.draw_on(obs, *put, record)
             else:
-                move = self.move_for(step, state, clear, record.increments)
+                move = self.move_for(step, state, clear, record.increments, shortening())
                 self.carry(clear, move.at, obs, move.path, move.lift, record, move.heading, move.glide)
-                if move.glide:  # a crossing move inside the knot: remember where the end went
+                if move.whole:  # remember where the end went, to draw it on from there
                     legs = [np.zeros(2), *move.path]
                     put = clear.point(move.at) + legs[-1], (legs[-1] - legs[-2]) / np.linalg.norm(legs[-1] - legs[-2])
                 record.increments += 1
@@ -522,7 +568,7 @@ class Runner:
                 # that the goal is reached: in a tangle the freed "tip" may be none, and the
                 # reading anything.
                 unclear += 1
-                if unclear > 2 * self.max_retries:
+                if unclear > self.max_unclear:
                     raise StepFailed(f"{step}: the eye stayed unsure: {'; '.join(obs.ambiguous)}")
                 if obs.state == record.before:  # the same state: its geometry is the newer
                     clear, pulled = obs, 0.0
@@ -531,6 +577,8 @@ class Runner:
             if obs.state != record.before:
                 record.after = obs.state
                 return record, obs
+            if step.op == "UO_IV":
+                beyond.append(self.end_beyond(step, state, obs))
         raise StepFailed(f"{step}: no change of state after {carried:.2f} m")
 
     def run(self, plan: Plan) -> RunResult:

@@ -58,6 +58,10 @@ class Ambiguous(Exception):
     """A step of the pipeline that cannot be decided from the images."""
 
 
+class Uncovered(Ambiguous):
+    """A walk from E_l that reached a rope end without passing every piece of rope."""
+
+
 # --- masks and skeleton ------------------------------------------------------------------
 
 
@@ -257,14 +261,17 @@ def ports_around(graph: SkeletonGraph, junction: int, reach: float) -> tuple[lis
     return sorted(dirs, key=lambda p: float(np.arctan2(dirs[p][1], dirs[p][0]))), dirs
 
 
-def touch_pairings(graph: SkeletonGraph, junction: int, reach: float) -> list[dict[tuple[int, int], tuple[int, int]]]:
+def touch_pairings(
+    graph: SkeletonGraph, junction: int, reach: float, kiss: bool = False
+) -> list[dict[tuple[int, int], tuple[int, int]]]:
     """The ways the four ports of a junction where no strand lies on another can pair up.
 
     Each strand comes in and leaves on its own side, so its two ports are neighbours in the
     order round the junction (a crossing's alternate). Directions are taken where the branches
     have parted. One pairing if it is clear-cut and bends less than 60 degrees per strand;
     none if the junction looks like an X (a crossing pressed flat: read as a crossing, which
-    the depth check refuses); else both, and the trace decides (:func:`trace_rope`)."""
+    the depth check refuses), unless ``kiss``: two bends touching at their apexes, )(, look
+    like an X too; else both, and the trace decides (:func:`trace_rope`)."""
     (a, b, c, d), dirs = ports_around(graph, junction, reach)
 
     def bend(pairs: tuple[tuple[tuple[int, int], tuple[int, int]], ...]) -> float:
@@ -274,9 +281,9 @@ def touch_pairings(graph: SkeletonGraph, junction: int, reach: float) -> list[di
         ((bend(pairs), pairs) for pairs in (((a, b), (c, d)), ((a, d), (b, c)))), key=lambda o: o[0]
     )
     crossing = bend(((a, c), (b, d)))
-    if straight <= -1.0 and bend(other) - straight >= PAIR_MARGIN:
-        options = [best]
-    elif crossing <= -1.0 and straight - crossing >= PAIR_MARGIN:
+    if (straight <= -1.0 or kiss) and bend(other) - straight >= PAIR_MARGIN:
+        options = [best]  # (the bends of a kiss are sharp: only the straighter one is asked for)
+    elif crossing <= -1.0 and straight - crossing >= PAIR_MARGIN and not kiss:
         options = []
     else:
         options = [best, other]
@@ -303,7 +310,7 @@ def trace(
         if len(passages) > 2 * len(graph.junctions):
             raise Ambiguous("the trace from E_l runs in a circle")
     if len(used) != len(graph.strands):
-        raise Ambiguous(f"the trace from E_l covers {len(used)} of {len(graph.strands)} pieces of rope")
+        raise Uncovered(f"the trace from E_l covers {len(used)} of {len(graph.strands)} pieces of rope")
     return passages
 
 
@@ -651,11 +658,26 @@ def trace_rope(
         graph = at_clamp if at_clamp is not None else graph
     if adjust is not None:
         graph = adjust(graph, view)
+    pairings = _pairings(view, graph, kiss=False)
+    start = left_end(graph, clamp, width, view)
+    try:
+        passages, (state, crossings) = _follow(view, graph, start, *pairings)
+    except Uncovered:
+        # Every walk left rope out: a flat X may be two bends that touch, )(, not a crossing
+        # pressed flat (which the walk would cover and the depth check refuse).
+        passages, (state, crossings) = _follow(view, graph, start, *_pairings(view, graph, kiss=True))
+    return Trace(view, graph, start, passages, state, crossings)
+
+
+def _pairings(view: View, graph: SkeletonGraph, kiss: bool) -> tuple[dict[int, list[dict]], frozenset[int]]:
+    """How the ports of every junction may pair up, and which junctions are touches."""
+    width = view.width
     # Four branches with one rope's height between them: strands touching, not crossing.
     choices, touches = {}, set()
     for j, junction in enumerate(graph.junctions):
         ports = graph.ports(j)
-        touch = touch_pairings(graph, j, 1.5 * width) if len(ports) == 4 and only_touching(view, graph, j) else []
+        flat = len(ports) == 4 and only_touching(view, graph, j)
+        touch = touch_pairings(graph, j, 1.5 * width, kiss) if flat else []
         if touch:
             choices[j] = touch
             touches.add(j)
@@ -667,9 +689,7 @@ def trace_rope(
                 if by_height is None:
                     raise
                 choices[j] = [by_height]
-    start = left_end(graph, clamp, width, view)
-    passages, (state, crossings) = _follow(view, graph, start, choices, frozenset(touches))
-    return Trace(view, graph, start, passages, state, crossings)
+    return choices, frozenset(touches)
 
 
 MAX_OPEN_TOUCHES = 3  # touches with two possible pairings tried together (2**3 walks at most)
@@ -685,16 +705,17 @@ def _follow(
     if len(open_) > MAX_OPEN_TOUCHES:
         raise Ambiguous(f"{len(open_)} places where strands touch and could part two ways")
     fixed = {j: options[0] for j, options in choices.items() if len(options) == 1}
-    walks, why = [], None
+    walks: list = []
+    errors: list[Ambiguous] = []
     for combination in itertools.product(*(choices[j] for j in open_)):
         pairing = {**fixed, **dict(zip(open_, combination))}
         try:
             passages = trace(graph, start, pairing, touches)
             walks.append((passages, read_state(view, graph, passages)))
         except Ambiguous as error:
-            why = why or error
-    if not walks:
-        raise why
+            errors.append(error)
+    if not walks:  # a walk refused for what it read outweighs one that left rope out
+        raise next((error for error in errors if not isinstance(error, Uncovered)), errors[0])
     if len({reading[0] for _, reading in walks}) > 1:
         where = ", ".join(view.where(graph.junctions[j].centre) for j in open_)
         raise Ambiguous(f"strands touching {where} can be followed in ways that read differently")

@@ -16,7 +16,7 @@ pytest.importorskip("cv2")
 from knotasp.sim.eye import perceive  # noqa: E402
 from knotasp.sim.scene import scene_report  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
-from knotasp.sim.world import RopeWorld, WorldParams, chord_walk, sized_for  # noqa: E402
+from knotasp.sim.world import Camera, RopeWorld, WorldParams, chord_walk, sized_for  # noqa: E402
 
 from knotasp.drawing import Drawing, draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
@@ -211,3 +211,14 @@ def test_strands_touching_are_not_a_crossing() -> None:
     world.lay(Drawing(State(()), points, (), p.radius, gap), settle=1.0)
     assert true_state(world.vertices()) == State(())
     assert seen_by_camera(world).state == State(())
+
+
+def test_two_bends_touching_at_their_apexes_are_no_crossing() -> None:
+    # A camera frame of a ravel (trial seed 0, after UO_IV(2)): the end's hook touches the
+    # loop where two bends meet at their apexes, )(, an X in the mask, one rope high.  Walked
+    # as a crossing, the trace from E_l left two of the five pieces of rope out, and the eye
+    # refused the view; the true state (simulator vertices) was 1u- 1l-.
+    frame = np.load(os.path.join(os.path.dirname(__file__), "data", "kiss_view.npz"))
+    camera = Camera(frame["camera"], WorldParams().camera_fovy, frame["rgb"].shape[1], frame["rgb"].shape[0])
+    seen = perceive(frame["rgb"], frame["depth"], camera)
+    assert seen.state == resolve_state("1u- 1l-"), seen.ambiguous
