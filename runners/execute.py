@@ -143,7 +143,7 @@ class Runner:
     loop_share: float = 0.85  # a kink's end is pulled out in one go if that pull is this share of its loop or less
     max_replans: int = 4
     max_steps: int = 12  # steps (planned or re-planned) in one run before giving up
-    max_retries: int = 4  # failed grasps / unclear images per step
+    max_retries: int = 4  # grasps tried per move; looks at an unclear rope before a step gives up
     max_unclear: int = 12  # corrective moves on unclear views in one step (a long pull may need many)
     progress: Callable[[str], None] | None = None
     between_steps: Callable[[ArmWorld, int], None] | None = None  # tests: an unexpected event
