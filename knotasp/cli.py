@@ -18,11 +18,10 @@ from knotasp.operations import DEFAULT_OPS, OperationError, parse_ops
 from knotasp.patterns import format_pattern_table, pattern_table
 from knotasp.planner import NoPlan, Problem, solve
 from knotasp.report import to_dot, to_json, to_text
+from knotasp.sim_commands import COMMANDS as SIMULATOR_COMMANDS
+from knotasp.sim_commands import add_parsers as add_simulator_parsers
 from knotasp.solver import EncodingError, Setting
-
-
-class UsageError(Exception):
-    """Bad input: one line on stderr, exit status 2."""
+from knotasp.usage import UsageError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -84,21 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
     _planning_options(sub.add_parser("graph", help="the crossing-state graph"))
     library = sub.add_parser("library", help="the named knots every command accepts")
     library.add_argument("--json", action="store_true", help="print one JSON array")
-    draw = sub.add_parser("draw", help="draw a crossing state as a rope picture")
-    draw.add_argument("state", help="state (ASCII or paper form) or library name")
-    draw.add_argument("-o", "--output", required=True, help="PNG file to write")
-    scene = sub.add_parser("scene", help="lay a state on the simulated table and read it back with the camera")
-    scene.add_argument("state", help="state (ASCII or paper form) or library name")
-    scene.add_argument("--settle", type=float, default=2.0, help="simulated seconds to let the rope settle")
-    scene.add_argument("-o", "--output", help="save the camera frame (PNG)")
-    scene.add_argument("--json", action="store_true", help="print one JSON object")
-    simulate = sub.add_parser("simulate", help="ravel or tie a knot with the simulated arm and camera")
-    simulate.add_argument("mode", choices=("ravel", "tie"), help="ravel STATE to E_l-E_r, or tie STATE from E_l-E_r")
-    simulate.add_argument("state", help="state (ASCII or paper form) or library name")
-    simulate.add_argument("--fix-left", action="store_true", help="the left end is clamped (the case study)")
-    simulate.add_argument("--seed", type=int, default=0, help="seed of the initial shape noise")
-    simulate.add_argument("--video", metavar="FILE", help="save the camera view as .mp4 or .gif")
-    simulate.add_argument("--json", action="store_true", help="print one JSON object")
+    add_simulator_parsers(sub, _positive)
     patterns = sub.add_parser("patterns", help="the grasp patterns the encodings give, per operation")
     patterns.add_argument("--json", action="store_true", help="print one JSON array")
     return parser
@@ -159,75 +144,6 @@ def _run_planning(args: argparse.Namespace) -> int:
     return 0
 
 
-def _simulator():
-    """The drawing and simulator modules, which need the ``sim`` extra."""
-    try:
-        from knotasp import drawing
-        from knotasp.sim import scene
-    except ImportError as error:
-        raise UsageError(
-            f"this command needs the simulator extras ({error.name} is missing): pip install 'knotasp[sim]'"
-        ) from None
-    return drawing, scene
-
-
-def _run_draw(args: argparse.Namespace) -> int:
-    drawing, _ = _simulator()
-    state = resolve_state(args.state)
-    try:
-        drawing.draw_png(state, args.output, title=args.state if args.state != state.ascii() else None)
-    except drawing.DrawingError as error:
-        raise UsageError(str(error)) from None
-    print(f"{state.ascii()}: drawn to {args.output}")
-    return 0
-
-
-def _run_scene(args: argparse.Namespace) -> int:
-    drawing, scene = _simulator()
-    try:
-        report = scene.scene_report(resolve_state(args.state), settle=args.settle, frame_path=args.output)
-    except drawing.DrawingError as error:
-        raise UsageError(str(error)) from None
-    if args.json:
-        print(json.dumps(report, indent=1))
-    else:
-        print(f"requested  {report['requested']}")
-        print(f"true       {report['true']}")
-        print(f"perceived  {report['perceived'] if report['perceived'] is not None else '(not readable)'}")
-        for reason in report["ambiguous"]:
-            print(f"ambiguous  {reason}")
-        print(f"{report['seconds']:.1f} s" + (f"; camera frame in {args.output}" if args.output else ""))
-    return 0
-
-
-def _run_simulate(args: argparse.Namespace) -> int:
-    _simulator()
-    from knotasp.runners.demos import simulate
-
-    def show(message: str) -> None:  # progress on stderr, one line per event
-        if not args.json or sys.stderr.isatty():
-            print(message, file=sys.stderr, flush=True)
-
-    report = simulate(
-        args.mode, resolve_state(args.state), fix_left=args.fix_left, seed=args.seed, video=args.video, progress=show
-    )
-    if args.json:
-        print(json.dumps(report, indent=1))
-    else:
-        for n, step in enumerate(report["steps"], start=1):
-            print(
-                f"{n}. {step['op']}{tuple(step['crossings'])} {step.get('end') or ''}: {step['from']} -> {step['to']}"
-            )
-        print(
-            f"{'success' if report['success'] else 'FAILED'}: observed {report['final']}, "
-            f"true {report['true_final']}; {report['retries']} retries, {report['replans']} re-plans, "
-            f"{report['sim_seconds']:.0f} s simulated in {report['wall_seconds']:.0f} s"
-        )
-        if args.video:
-            print(f"video: {args.video}")
-    return 0 if report["success"] else 1
-
-
 def _run_patterns(args: argparse.Namespace) -> int:
     rows = pattern_table()
     print(json.dumps(rows, indent=1) if args.json else format_pattern_table(rows))
@@ -267,9 +183,7 @@ COMMANDS = {
     "graph": _run_planning,
     "library": _run_library,
     "patterns": _run_patterns,
-    "draw": _run_draw,
-    "scene": _run_scene,
-    "simulate": _run_simulate,
+    **SIMULATOR_COMMANDS,
 }
 
 

@@ -15,7 +15,6 @@ import subprocess
 import time
 from collections.abc import Callable
 from dataclasses import replace
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -81,19 +80,24 @@ def caption_frames(frames: list[Frame], size: int = 400, crop: int = 800) -> lis
     return out
 
 
+VIDEO_SUFFIXES = (".gif", ".mp4")
+
+
 def write_video(frames: list[Frame], path: str, fps: float = 3.0) -> None:
-    """A GIF (imageio) or, for any other suffix, an H.264 MP4 through the ffmpeg binary."""
+    """A GIF, or an H.264 MP4 through the ffmpeg binary that the imageio-ffmpeg wheel ships."""
     images = caption_frames(frames)
     if not images:
         return
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
     if path.endswith(".gif"):
         import imageio.v2 as imageio
 
         imageio.mimsave(path, images, duration=1.0 / fps, loop=0)
         return
+    import imageio_ffmpeg
+
     h, w = images[0].shape[:2]
-    command = ["ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}",
+    ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
+    command = [ffmpeg, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}",
                "-r", str(fps), "-i", "-", "-pix_fmt", "yuv420p", "-vcodec", "libx264", path]  # fmt: skip
     subprocess.run(command, input=b"".join(np.ascontiguousarray(i).tobytes() for i in images), check=True)
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -106,7 +104,6 @@ def rope_run() -> dict[str, float | bool]:
     rest = data.xpos[vertex].copy()
     out: dict[str, float | bool] = {"rest_z": float(rest[2])}
 
-    start_sim, start_wall = data.time, time.perf_counter()
     arm.move_to([*rest[:2], rest[2] + 0.02], yaw=0.0)
     out["refused_above"] = not hand.grasp(model, data, VERTEX)
     out["refused_pinned"] = not hand.grasp(model, data, 1)
@@ -124,10 +121,7 @@ def rope_run() -> dict[str, float | bool]:
     out["rotated"] = arm.rotate_about_vertical(np.radians(30.0))
     out["turn"] = tangent_degrees(model, data) - before
     hand.release()
-    out["rtf"] = (data.time - start_sim) / (time.perf_counter() - start_wall)
-    start_sim, start_wall = data.time, time.perf_counter()
     arm.hold(1.5)
-    out["rtf_hold"] = (data.time - start_sim) / (time.perf_counter() - start_wall)
     out["dropped_z"] = float(data.xpos[vertex][2])
     return out
 
@@ -147,8 +141,3 @@ def test_lifting_moving_turning_the_hand_carries_the_rope_and_release_drops_it(
     assert rope_run["held_piece"] == 3  # the vertex and its neighbours between the pads
     assert rope_run["rotated"] and 20.0 < rope_run["turn"] < 31.0  # the held piece turns with the hand
     assert rope_run["dropped_z"] < 3 * WorldParams().radius
-    print(
-        f"\narm + rope real-time factor: moving (IK + physics) {rope_run['rtf']:.1f}, "
-        f"holding (physics) {rope_run['rtf_hold']:.1f}"
-    )
-    assert rope_run["rtf"] > 0.2

@@ -37,7 +37,7 @@ def commands() -> list[tuple[str, str]]:
 def test_readme_starts_with_the_two_commands():
     first, second = [body.strip() for body, _ in blocks()[:2]]
     assert first == "pip install . && knotasp solve --horizon 12"
-    assert second == 'pip install ".[sim,test]" && pytest -q'
+    assert second == 'pip install ".[sim,test,cluster]" && pytest -q'
     ci = (README.parent / ".ci" / "run").read_text().strip().splitlines()
     assert ci[-1] == second  # CI runs exactly the README's test command
 

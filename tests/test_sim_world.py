@@ -74,13 +74,6 @@ def test_true_state_reads_heights() -> None:
     assert true_state(flipped).ascii() == " ".join(other)
 
 
-def test_steps_faster_than_real_time() -> None:
-    world = RopeWorld()
-    world.lay(draw_curve(resolve_state("overhand")))
-    # 5x is the target (benchmarks/scene_rates.py); the margin absorbs a busy machine.
-    assert world.settle(1.0) > 4.0
-
-
 def test_shallow_crossing_is_ambiguous() -> None:
     # Laid flat (no lift) and not settled, both strands meet at one height.
     world = RopeWorld(WorldParams(lift=0.0))

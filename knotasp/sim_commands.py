@@ -1,0 +1,262 @@
+"""The simulator's commands: ``draw``, ``scene``, ``simulate`` and ``trials``.
+
+Every input is checked before any simulation starts (seeds, ranges, output paths, whether
+the state can be laid on the simulated rope), so that bad input costs a second, not a run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes.util
+import json
+import math
+import os
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from knotasp.examples import resolve_state
+from knotasp.notation import State
+from knotasp.usage import UsageError
+
+MAX_CROSSINGS = 8  # the most the world lays: 1.25 m of rope on 1 cm edges in the camera's 0.61 m view
+EGL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"  # Debian's names; MuJoCo renders offscreen through EGL
+
+
+# --- argument types: refused by the parser, before anything runs -----------------------------
+
+
+def seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a seed is a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a seed is 0 or more, got {value}")
+    return value
+
+
+def count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"seconds must be 0 or more, got {text}")
+    return value
+
+
+def output(path: str | None, suffixes: tuple[str, ...], what: str) -> None:
+    """Refuse an output path whose suffix the command does not write or whose folder is missing or read-only."""
+    if path is None:
+        return
+    if Path(path).suffix.lower() not in suffixes:
+        raise UsageError(f"{path}: {what} are {' or '.join(suffixes)}")
+    folder = Path(path).parent
+    if not folder.is_dir():
+        raise UsageError(f"{path}: no folder {folder}")
+    if not os.access(folder, os.W_OK):
+        raise UsageError(f"{path}: folder {folder} is not writable")
+
+
+def folder(path: str | None) -> None:
+    if path is not None and not (Path(path).is_dir() and os.access(path, os.W_OK)):
+        raise UsageError(f"{path}: not a writable folder")
+
+
+def layable(text: str) -> State:
+    """The state named by ``text``, refused if the simulated rope cannot be laid in it."""
+    state = resolve_state(text)
+    if state.size > MAX_CROSSINGS:
+        raise UsageError(
+            f"{text} has {state.size} crossings; the simulated rope is laid with at most {MAX_CROSSINGS} "
+            "(1.25 m of rope in the camera's 0.61 m view)"
+        )
+    return state
+
+
+def simulator() -> None:
+    """Fail early, in one line, where the ``sim`` extra or the EGL driver is missing."""
+    try:
+        import cv2  # noqa: F401
+        import mujoco  # noqa: F401
+
+        from knotasp import drawing  # noqa: F401
+    except ImportError as error:
+        raise UsageError(
+            f"this command needs the simulator extras ({error.name} is missing): pip install 'knotasp[sim]'"
+        ) from None
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    if os.environ["MUJOCO_GL"] == "egl" and ctypes.util.find_library("EGL") is None:
+        raise UsageError(f"offscreen rendering needs the EGL driver (MUJOCO_GL=egl): apt-get install {EGL_PACKAGES}")
+
+
+# --- the commands ---------------------------------------------------------------------------
+
+
+def add_parsers(sub, positive: Callable[[str], int]) -> None:
+    """The simulator's sub-commands on the ``knotasp`` parser."""
+    draw = sub.add_parser("draw", help="draw a crossing state as a rope picture")
+    draw.add_argument("state", help="state (ASCII or paper form) or library name")
+    draw.add_argument("-o", "--output", required=True, help="PNG file to write")
+    scene = sub.add_parser("scene", help="lay a state on the simulated table and read it back with the camera")
+    scene.add_argument("state", help="state (ASCII or paper form) or library name")
+    scene.add_argument("--settle", type=seconds, default=2.0, help="simulated seconds to let the rope settle")
+    scene.add_argument("-o", "--output", help="save the camera frame (PNG)")
+    scene.add_argument("--json", action="store_true", help="print one JSON object")
+    simulate = sub.add_parser("simulate", help="ravel or tie a knot with the simulated arm and camera")
+    simulate.add_argument("mode", choices=("ravel", "tie"), help="ravel STATE to E_l-E_r, or tie STATE from E_l-E_r")
+    simulate.add_argument("state", help="state (ASCII or paper form) or library name")
+    simulate.add_argument("--fix-left", action="store_true", help="the left end is clamped (the case study)")
+    simulate.add_argument("--seed", type=seed, default=0, help="seed of the initial shape noise")
+    simulate.add_argument("--video", metavar="FILE", help="save the camera view as .mp4 or .gif")
+    simulate.add_argument("--json", action="store_true", help="print one JSON object")
+    trials = sub.add_parser("trials", help="success rates of simulated demos over seeded random ropes")
+    trials.add_argument("mode", choices=("ravel", "tie", "convert"), help="the demo")
+    trials.add_argument("knot", help="knot to ravel or tie (library name or state); comma-separated for several")
+    trials.add_argument("goal", nargs="?", help="goal of a convert")
+    trials.add_argument("--trials", type=positive, default=20, help="trials per knot (default 20)")
+    trials.add_argument("--first-seed", type=seed, default=0, help="first seed (1000-1019 is held out)")
+    trials.add_argument("--workers", type=positive, default=os.cpu_count() or 1, help="processes at once")
+    trials.add_argument("--engine", choices=("local", "ray"), default="local", help="where trials run")
+    trials.add_argument("--address", help="Ray cluster address (ray.init(address=...)); default a local instance")
+    trials.add_argument("--json", metavar="FILE", help="every trial and the summary, rewritten as trials finish")
+    trials.add_argument("--csv", metavar="FILE", help="one row per trial, appended as trials finish")
+    trials.add_argument("--plot", metavar="FILE", help="success rate per knot with its 95%% interval (.png/.svg)")
+    trials.add_argument("--videos", metavar="DIR", help="save every trial's camera view in DIR")
+
+
+def run_draw(args: argparse.Namespace) -> int:
+    output(args.output, (".png",), "drawings")
+    simulator()
+    from knotasp import drawing
+
+    state = resolve_state(args.state)
+    try:
+        drawing.draw_png(state, args.output, title=args.state if args.state != state.ascii() else None)
+    except drawing.DrawingError as error:
+        raise UsageError(str(error)) from None
+    print(f"{state.ascii()}: drawn to {args.output}")
+    return 0
+
+
+def run_scene(args: argparse.Namespace) -> int:
+    output(args.output, (".png",), "camera frames")
+    state = layable(args.state)
+    simulator()
+    from knotasp import drawing
+    from knotasp.sim import scene
+
+    try:
+        report = scene.scene_report(state, settle=args.settle, frame_path=args.output)
+    except drawing.DrawingError as error:
+        raise UsageError(str(error)) from None
+    if args.json:
+        print(json.dumps(report, indent=1))
+    else:
+        print(f"requested  {report['requested']}")
+        print(f"true       {report['true']}")
+        print(f"perceived  {report['perceived'] if report['perceived'] is not None else '(not readable)'}")
+        for reason in report["ambiguous"]:
+            print(f"ambiguous  {reason}")
+        print(f"{report['seconds']:.1f} s" + (f"; camera frame in {args.output}" if args.output else ""))
+    return 0
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    output(args.video, (".gif", ".mp4"), "videos")
+    state = layable(args.state)
+    simulator()
+    from knotasp.runners.demos import simulate
+
+    def show(message: str) -> None:  # progress on stderr, one line per event
+        if not args.json or sys.stderr.isatty():
+            print(message, file=sys.stderr, flush=True)
+
+    report = simulate(args.mode, state, fix_left=args.fix_left, seed=args.seed, video=args.video, progress=show)
+    if args.json:
+        print(json.dumps(report, indent=1))
+    else:
+        for n, step in enumerate(report["steps"], start=1):
+            print(
+                f"{n}. {step['op']}{tuple(step['crossings'])} {step.get('end') or ''}: {step['from']} -> {step['to']}"
+            )
+        print(
+            f"{'success' if report['success'] else 'FAILED'}: observed {report['final']}, "
+            f"true {report['true_final']}; {report['retries']} retries, {report['replans']} re-plans, "
+            f"{report['sim_seconds']:.0f} s simulated in {report['wall_seconds']:.0f} s"
+        )
+        if args.video:
+            print(f"video: {args.video}")
+    return 0 if report["success"] else 1
+
+
+def _progress_bar(done: int, total: int, successes: int) -> None:
+    if sys.stderr.isatty():
+        filled = round(30 * done / total)
+        bar = "#" * filled + "." * (30 - filled)
+        print(f"\r[{bar}] {done}/{total} trials, {successes} succeeded\033[K", end="", file=sys.stderr, flush=True)
+
+
+def run_trials(args: argparse.Namespace) -> int:
+    if args.mode == "convert":
+        raise UsageError("convert trials need `knotasp simulate convert`, which the simulator does not have yet")
+    if args.goal is not None:
+        raise UsageError(f"{args.mode} trials take no GOAL (got {args.goal!r}); only convert does")
+    output(args.json, (".json",), "trial reports")
+    output(args.csv, (".csv",), "trial tables")
+    output(args.plot, (".png", ".svg"), "plots")
+    folder(args.videos)
+    knots = [k.strip() for k in args.knot.split(",") if k.strip()]
+    for knot in knots:
+        layable(knot)
+    if args.engine == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise UsageError("--engine ray needs Ray: pip install 'knotasp[cluster]'") from None
+    elif args.address:
+        raise UsageError("--address is for --engine ray")
+    simulator()
+    from knotasp.runners.trial_log import TrialLog, plot, summaries
+    from knotasp.runners.trials import TrialSpec, run
+
+    seeds = range(args.first_seed, args.first_seed + args.trials)
+    specs = [TrialSpec(args.mode, knot, s, video_dir=args.videos) for knot in knots for s in seeds]
+    log = TrialLog(args.json, args.csv)
+    for r in run(specs, args.engine, args.workers, args.address):
+        log.add(r)
+        _progress_bar(len(log.reports), len(specs), sum(x["success"] for x in log.reports))
+        print(
+            f"{r['mode']} {r['knot']} seed {r['seed']:4d}  {'ok  ' if r['success'] else 'FAIL'}  "
+            f"steps {len(r['steps'])}  retries {r['retries']:2d}  replans {r['replans']}  "
+            f"wall {r['wall_seconds']:6.1f} s  true {r['true_final']}  {r.get('message', '')}",
+            flush=True,
+        )
+    if sys.stderr.isatty():
+        print(file=sys.stderr)
+    for s in summaries(log.reports):
+        low, high = s["wilson_95"]
+        print(
+            f"{s['mode']} {s['knot']}: {s['successes']}/{s['trials']} "
+            f"(95% interval {100 * low:.0f}-{100 * high:.0f}%), mean {s['mean_steps']:.1f} steps, "
+            f"{s['mean_replans']:.2f} re-plans, {s['mean_wall_seconds']:.0f} s wall; "
+            f"seeds {seeds[0]}-{seeds[-1]}{' (held out)' if s['held_out'] else ''}"
+            + (f"; failed {s['failed_seeds']}" if s["failed_seeds"] else "")
+        )
+    if args.plot:
+        plot(log.reports, args.plot)
+    return 0
+
+
+COMMANDS = {"draw": run_draw, "scene": run_scene, "simulate": run_simulate, "trials": run_trials}

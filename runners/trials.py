@@ -1,0 +1,181 @@
+"""Success-rate trials of the simulated demos: one randomised rope per seed, run on an engine.
+
+Each trial draws the rope's stiffness (Young's modulus x0.7..1.4), its friction on itself
+(0.7..1.1) and on the table (0.7..1.1), and its length (0.76..0.84 m) from its seed, and the
+seed also bends the laid start (``runners.demos.noisy``). Success is judged on the TRUE final
+state (simulator vertices). Seeds below 1000 are for development; 1000-1019 is held out.
+
+Engines: ``local`` runs trials in processes on this machine; ``ray`` runs each trial as a Ray
+task (``ray.init(address=...)``), so a cluster runs the same trials with nothing else changed.
+Results stream back as trials finish, in whatever order they finish.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import statistics
+from collections.abc import Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, replace
+
+import numpy as np
+from knotasp.sim.world import WorldParams
+
+HELD_OUT = range(1000, 1020)  # seeds never developed on
+WILSON_Z = 1.96  # normal quantile of a 95% interval
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One trial: a demo (``ravel``/``tie``) of ``knot`` on the rope of ``seed``."""
+
+    mode: str
+    knot: str
+    seed: int
+    fix_left: bool = True
+    video_dir: str | None = None
+
+    @property
+    def video(self) -> str | None:
+        name = f"{self.mode}_{self.knot}_seed{self.seed}.gif".replace(" ", "_")
+        return os.path.join(self.video_dir, name) if self.video_dir else None
+
+
+def trial_params(seed: int) -> WorldParams:
+    """The rope of a seed: stiffness, friction and length drawn about the defaults."""
+    rng = np.random.default_rng(10_000 + seed)
+    base = WorldParams()
+    return replace(
+        base,
+        young=base.young * float(rng.uniform(0.7, 1.4)),
+        friction=float(rng.uniform(0.7, 1.1)),
+        table_friction=float(rng.uniform(0.7, 1.1)),
+        length=float(rng.uniform(0.76, 0.84)),
+    )
+
+
+def failed(spec: TrialSpec, message: str) -> dict:
+    """The report of a trial that could not run to its end (a crash, a lost worker)."""
+    return {
+        "success": False,
+        "message": message,
+        "steps": [],
+        "retries": 0,
+        "replans": 0,
+        "wall_seconds": 0.0,
+        "sim_seconds": 0.0,
+        "final": None,
+        "true_final": None,
+    } | _identity(spec)
+
+
+def _identity(spec: TrialSpec) -> dict:
+    params = trial_params(spec.seed)
+    return {
+        "mode": spec.mode,
+        "knot": spec.knot,
+        "seed": spec.seed,
+        "held_out": spec.seed in HELD_OUT,
+        "young": params.young,
+        "friction": params.friction,
+        "table_friction": params.table_friction,
+        "length": params.length,
+    }
+
+
+def run_trial(spec: TrialSpec) -> dict:
+    """Run one trial; never raises: a crash is a failed trial with its reason."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from knotasp.runners.demos import simulate
+
+    from knotasp.examples import resolve_state
+
+    try:
+        report = simulate(
+            spec.mode,
+            resolve_state(spec.knot),
+            fix_left=spec.fix_left,
+            seed=spec.seed,
+            params=trial_params(spec.seed),
+            video=spec.video,
+        )
+    except Exception as error:  # noqa: BLE001 - any crash of the world or the runner fails this trial only
+        return failed(spec, f"{type(error).__name__}: {error}")
+    return report | _identity(spec)
+
+
+def run_local(specs: list[TrialSpec], workers: int) -> Iterator[dict]:
+    """Trials in ``workers`` processes on this machine, yielded as they finish."""
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(run_trial, spec): spec for spec in specs}
+        for future in as_completed(futures):
+            try:
+                yield future.result()
+            except Exception as error:  # noqa: BLE001 - a worker process died: the trial failed
+                yield failed(futures[future], f"worker lost: {type(error).__name__}: {error}")
+
+
+def run_ray(specs: list[TrialSpec], address: str | None, workers: int | None = None) -> Iterator[dict]:
+    """Trials as Ray tasks (one per trial, on a cluster at ``address`` or a local instance)."""
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(
+            address=address,
+            num_cpus=workers if address is None else None,
+            runtime_env={"env_vars": {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}},
+            include_dashboard=False,
+            logging_level="ERROR",
+            log_to_driver=False,
+        )
+    task = ray.remote(num_cpus=1, max_retries=2)(run_trial)  # a lost worker's trial is tried again
+    pending = {task.remote(spec): spec for spec in specs}
+    while pending:
+        ready, _ = ray.wait(list(pending), num_returns=1)
+        spec = pending.pop(ready[0])
+        try:
+            yield ray.get(ready[0])
+        except Exception as error:  # noqa: BLE001 - the task failed past its retries
+            yield failed(spec, f"ray task lost: {type(error).__name__}: {error}")
+
+
+def run(specs: list[TrialSpec], engine: str, workers: int, address: str | None = None) -> Iterator[dict]:
+    """Trials on the named engine (``local`` or ``ray``), yielded as they finish."""
+    if engine == "ray":
+        return run_ray(specs, address, workers)
+    return run_local(specs, workers)
+
+
+def wilson(successes: int, trials: int, z: float = WILSON_Z) -> tuple[float, float]:
+    """Wilson score interval of a success rate (95% by default)."""
+    if trials == 0:
+        return 0.0, 1.0
+    p = successes / trials
+    centre = (p + z * z / (2 * trials)) / (1 + z * z / trials)
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / (1 + z * z / trials)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def summary(reports: Iterable[dict]) -> dict:
+    """Success rate with its Wilson interval, mean steps, re-plans and times, and the seeds that failed."""
+    reports = list(reports)
+    ok = [r for r in reports if r["success"]]
+    low, high = wilson(len(ok), len(reports))
+
+    def mean(key) -> float:
+        return statistics.mean(key(r) for r in reports) if reports else 0.0
+
+    return {
+        "trials": len(reports),
+        "successes": len(ok),
+        "rate": len(ok) / max(len(reports), 1),
+        "wilson_95": [low, high],
+        "mean_steps": mean(lambda r: len(r["steps"])),
+        "mean_retries": mean(lambda r: r["retries"]),
+        "mean_replans": mean(lambda r: r["replans"]),
+        "mean_wall_seconds": mean(lambda r: r["wall_seconds"]),
+        "mean_sim_seconds": mean(lambda r: r["sim_seconds"]),
+        "failed_seeds": sorted(r["seed"] for r in reports if not r["success"]),
+        "held_out": bool(reports) and all(r["held_out"] for r in reports),
+    }

@@ -1,0 +1,32 @@
+"""Success-rate trials: the interval, the log that survives a crash, and Ray agreeing with local processes."""
+
+import csv
+import json
+
+import pytest
+from knotasp.runners.trials import wilson
+
+from knotasp.cli import main
+
+
+def test_wilson_interval_of_19_in_20() -> None:
+    low, high = wilson(19, 20)
+    assert low == pytest.approx(0.7639, abs=1e-4) and high == pytest.approx(0.9911, abs=1e-4)
+    assert wilson(0, 0) == (0.0, 1.0)
+
+
+def test_ray_and_local_processes_give_the_same_trials(tmp_path, capsys) -> None:
+    pytest.importorskip("ray")
+    outcomes = {}
+    for engine in ("ray", "local"):
+        report, table = tmp_path / f"{engine}.json", tmp_path / f"{engine}.csv"
+        args = ["trials", "tie", "fig7", "--trials", "2", "--first-seed", "1", "--workers", "2", "--engine", engine]
+        assert main([*args, "--json", str(report), "--csv", str(table)]) == 0
+        data = json.loads(report.read_text())
+        assert data["summary"][0]["trials"] == 2
+        with open(table) as f:
+            assert [int(row["seed"]) for row in csv.DictReader(f)] in ([1, 2], [2, 1])  # as they finished
+        outcomes[engine] = [(t["seed"], t["success"], len(t["steps"]), t["true_final"]) for t in data["trials"]]
+    assert outcomes["ray"] == outcomes["local"]
+    assert any(success for _, success, _, _ in outcomes["local"])  # the trials ran: fig7 ties on these seeds
+    assert "tie fig7: " in capsys.readouterr().out
