@@ -121,6 +121,7 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     simulate.add_argument("--seed", type=seed, default=0, help="seed of the initial shape noise")
     simulate.add_argument("--video", metavar="FILE", help="save the camera view as .mp4 or .gif")
     simulate.add_argument("--json", action="store_true", help="print one JSON object")
+    simulate.add_argument("--max-wall", type=seconds, metavar="SECONDS", help="stop the run after this long")
     trials = sub.add_parser("trials", help="success rates of simulated demos over seeded random ropes")
     trials.add_argument("mode", choices=("ravel", "tie", "convert"), help="the demo")
     trials.add_argument("knot", help="knot to ravel or tie (library name or state); comma-separated for several")
@@ -134,6 +135,7 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     trials.add_argument("--csv", metavar="FILE", help="one row per trial, appended as trials finish")
     trials.add_argument("--plot", metavar="FILE", help="success rate per knot with its 95%% interval (.png/.svg)")
     trials.add_argument("--videos", metavar="DIR", help="save every trial's camera view in DIR")
+    trials.add_argument("--max-wall", type=seconds, metavar="SECONDS", help="stop (and fail) a trial after this long")
 
 
 def run_draw(args: argparse.Namespace) -> int:
@@ -228,21 +230,28 @@ def run_trials(args: argparse.Namespace) -> int:
     elif args.address:
         raise UsageError("--address is for --engine ray")
     simulator()
+    from knotasp.runners.interrupt import Stopped, stoppable
     from knotasp.runners.trial_log import TrialLog, plot, summaries
     from knotasp.runners.trials import TrialSpec, run
 
     seeds = range(args.first_seed, args.first_seed + args.trials)
-    specs = [TrialSpec(args.mode, knot, s, video_dir=args.videos) for knot in knots for s in seeds]
+    specs = [TrialSpec(args.mode, k, s, video_dir=args.videos, max_wall=args.max_wall) for k in knots for s in seeds]
     log = TrialLog(args.json, args.csv)
-    for r in run(specs, args.engine, args.workers, args.address):
-        log.add(r)
-        _progress_bar(len(log.reports), len(specs), sum(x["success"] for x in log.reports))
-        print(
-            f"{r['mode']} {r['knot']} seed {r['seed']:4d}  {'ok  ' if r['success'] else 'FAIL'}  "
-            f"steps {len(r['steps'])}  retries {r['retries']:2d}  replans {r['replans']}  "
-            f"wall {r['wall_seconds']:6.1f} s  true {r['true_final']}  {r.get('message', '')}",
-            flush=True,
-        )
+    status = 0
+    try:
+        with stoppable():
+            for r in run(specs, args.engine, args.workers, args.address):
+                log.add(r)
+                _progress_bar(len(log.reports), len(specs), sum(x["success"] for x in log.reports))
+                print(
+                    f"{r['mode']} {r['knot']} seed {r['seed']:4d}  {'ok  ' if r['success'] else 'FAIL'}  "
+                    f"steps {len(r['steps'])}  retries {r['retries']:2d}  replans {r['replans']}  "
+                    f"wall {r['wall_seconds']:6.1f} s  true {r['true_final']}  {r.get('message', '')}",
+                    flush=True,
+                )
+    except Stopped as stop:
+        print(f"knotasp: stopped by {stop.reason} after {len(log.reports)} of {len(specs)} trials", file=sys.stderr)
+        status = stop.exit_status
     if sys.stderr.isatty():
         print(file=sys.stderr)
     for s in summaries(log.reports):
@@ -254,9 +263,9 @@ def run_trials(args: argparse.Namespace) -> int:
             f"seeds {seeds[0]}-{seeds[-1]}{' (held out)' if s['held_out'] else ''}"
             + (f"; failed {s['failed_seeds']}" if s["failed_seeds"] else "")
         )
-    if args.plot:
+    if args.plot and log.reports:
         plot(log.reports, args.plot)
-    return 0
+    return status
 
 
 COMMANDS = {"draw": run_draw, "scene": run_scene, "simulate": run_simulate, "trials": run_trials}

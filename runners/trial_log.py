@@ -36,6 +36,7 @@ class TrialLog:
         if csv_path:
             with open(csv_path, "w", newline="") as f:
                 csv.writer(f).writerow(CSV_COLUMNS)
+        self.write_json()  # an empty report from the start: a run stopped early still leaves one
 
     def add(self, report: dict) -> None:
         self.reports.append(report)

@@ -13,13 +13,16 @@ Results stream back as trials finish, in whatever order they finish.
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
+import signal
 import statistics
 from collections.abc import Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 
 import numpy as np
+from knotasp.runners.interrupt import Stopped, ignore_interrupts, stoppable
 from knotasp.sim.world import WorldParams
 
 HELD_OUT = range(1000, 1020)  # seeds never developed on
@@ -35,6 +38,7 @@ class TrialSpec:
     seed: int
     fix_left: bool = True
     video_dir: str | None = None
+    max_wall: float | None = None  # s: a trial still running then is stopped and fails
 
     @property
     def video(self) -> str | None:
@@ -92,14 +96,19 @@ def run_trial(spec: TrialSpec) -> dict:
     from knotasp.examples import resolve_state
 
     try:
-        report = simulate(
-            spec.mode,
-            resolve_state(spec.knot),
-            fix_left=spec.fix_left,
-            seed=spec.seed,
-            params=trial_params(spec.seed),
-            video=spec.video,
-        )
+        with stoppable(spec.max_wall, interrupts=False):  # a stop is the parent's to act on
+            report = simulate(
+                spec.mode,
+                resolve_state(spec.knot),
+                fix_left=spec.fix_left,
+                seed=spec.seed,
+                params=trial_params(spec.seed),
+                video=spec.video,
+            )
+    except Stopped as stop:
+        if stop.signum != signal.SIGALRM:  # the user stopped the whole run, not this trial
+            raise
+        return failed(spec, f"stopped: {stop.reason}")
     except Exception as error:  # noqa: BLE001 - any crash of the world or the runner fails this trial only
         return failed(spec, f"{type(error).__name__}: {error}")
     return report | _identity(spec)
@@ -107,13 +116,20 @@ def run_trial(spec: TrialSpec) -> dict:
 
 def run_local(specs: list[TrialSpec], workers: int) -> Iterator[dict]:
     """Trials in ``workers`` processes on this machine, yielded as they finish."""
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=ignore_interrupts)
+    try:
         futures = {pool.submit(run_trial, spec): spec for spec in specs}
         for future in as_completed(futures):
             try:
                 yield future.result()
             except Exception as error:  # noqa: BLE001 - a worker process died: the trial failed
                 yield failed(futures[future], f"worker lost: {type(error).__name__}: {error}")
+    except BaseException:  # stopped (Ctrl-C, SIGTERM): the trials still running go with it
+        pool.shutdown(wait=False, cancel_futures=True)
+        for child in multiprocessing.active_children():
+            child.terminate()
+        raise
+    pool.shutdown()
 
 
 def run_ray(specs: list[TrialSpec], address: str | None, workers: int | None = None) -> Iterator[dict]:

@@ -16,6 +16,7 @@ def test_wilson_interval_of_19_in_20() -> None:
 
 
 def test_ray_and_local_processes_give_the_same_trials(tmp_path, capsys) -> None:
+    """Each seed run twice, once per engine: the same report but for the wall time (determinism)."""
     pytest.importorskip("ray")
     outcomes = {}
     for engine in ("ray", "local"):
@@ -26,7 +27,7 @@ def test_ray_and_local_processes_give_the_same_trials(tmp_path, capsys) -> None:
         assert data["summary"][0]["trials"] == 2
         with open(table) as f:
             assert [int(row["seed"]) for row in csv.DictReader(f)] in ([1, 2], [2, 1])  # as they finished
-        outcomes[engine] = [(t["seed"], t["success"], len(t["steps"]), t["true_final"]) for t in data["trials"]]
+        outcomes[engine] = [{k: v for k, v in t.items() if k != "wall_seconds"} for t in data["trials"]]
     assert outcomes["ray"] == outcomes["local"]
-    assert any(success for _, success, _, _ in outcomes["local"])  # the trials ran: fig7 ties on these seeds
+    assert any(t["success"] for t in outcomes["local"])  # the trials ran: fig7 ties on these seeds
     assert "tie fig7: " in capsys.readouterr().out
