@@ -96,6 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("mode", choices=("ravel", "tie"), help="ravel STATE to E_l-E_r, or tie STATE from E_l-E_r")
     simulate.add_argument("state", help="state (ASCII or paper form) or library name")
     simulate.add_argument("--fix-left", action="store_true", help="the left end is clamped (the case study)")
+    simulate.add_argument("--fix-right", action="store_true", help="the planner leaves the right end where it is")
+    simulate.add_argument("--ops", help="comma-separated operations the planner may use (default UO_IV, one hand)")
     simulate.add_argument("--seed", type=int, default=0, help="seed of the initial shape noise")
     simulate.add_argument("--video", metavar="FILE", help="save the camera view as .mp4 or .gif")
     simulate.add_argument("--json", action="store_true", help="print one JSON object")
@@ -208,9 +210,9 @@ def _run_simulate(args: argparse.Namespace) -> int:
         if not args.json or sys.stderr.isatty():
             print(message, file=sys.stderr, flush=True)
 
-    report = simulate(
-        args.mode, resolve_state(args.state), fix_left=args.fix_left, seed=args.seed, video=args.video, progress=show
-    )
+    ops = parse_ops(args.ops) if args.ops else ("UO_IV",)
+    state = resolve_state(args.state)
+    report = simulate(args.mode, state, args.fix_left, args.seed, args.video, show, ops=ops, fix_right=args.fix_right)
     if args.json:
         print(json.dumps(report, indent=1))
     else:

@@ -22,6 +22,7 @@ from networkx.algorithms.planar_drawing import triangulate_embedding
 
 from knotasp.notation import Passage, State
 from knotasp.planar import PlanarMap
+from knotasp.polyline import Polyline, arc_length, resample, self_crossings
 from knotasp.random_states import self_intersections, state_of_curve
 
 TAIL_PULL = 3.0  # weight of the force that lengthens short tails (see Relaxer.tails)
@@ -53,7 +54,7 @@ class Drawing:
     @property
     def arc(self) -> np.ndarray:
         """Arc length (metres) from E_l at every point."""
-        return arc_length(self.points)
+        return Polyline(self.points).arc
 
     def arc_at(self, parameter: float) -> float:
         """Arc length at a polyline parameter (index units)."""
@@ -393,29 +394,14 @@ def _upper_first(state: State, hits: list[tuple[float, float, float]]) -> list[b
     return upper_first
 
 
-def fast_intersections(points: np.ndarray) -> list[tuple[float, float, float]]:
-    """``random_states.self_intersections`` for all segment pairs at once (scale-free)."""
-    a, d = points[:-1], np.diff(points, axis=0)
-    i, j = np.triu_indices(len(a), k=2)
-    denom = d[i, 0] * d[j, 1] - d[i, 1] * d[j, 0]
-    # Relative, not absolute, parallelism test: the first drawings have tiny segments.
-    ok = np.abs(denom) > 1e-9 * np.linalg.norm(d[i], axis=1) * np.linalg.norm(d[j], axis=1)
-    safe = np.where(ok, denom, 1.0)
-    w = a[j] - a[i]
-    s = (w[:, 0] * d[j, 1] - w[:, 1] * d[j, 0]) / safe
-    t = (w[:, 0] * d[i, 1] - w[:, 1] * d[i, 0]) / safe
-    hit = np.nonzero(ok & (s >= 0) & (s < 1) & (t >= 0) & (t < 1))[0]
-    return [(i[k] + s[k], j[k] + t[k], float(denom[k])) for k in hit]
-
-
 def curve_matches(points: np.ndarray, state: State, exact: bool = False) -> list[bool] | None:
     """The upper assignment if ``points`` draws ``state`` (up to relabelling), else None.
 
     ``exact`` uses the reference ``random_states.self_intersections``; the
-    vectorised twin is used inside the relaxation loop.
+    vectorised ``polyline.self_crossings`` is used inside the relaxation loop.
     """
     if not exact:
-        return _upper_first(state, sorted(fast_intersections(points)))
+        return _upper_first(state, sorted(self_crossings(points)))
     upper_first = _upper_first(state, sorted(self_intersections(points)))
     if upper_first is None or state_of_curve(points, upper_first) != state.relabelled():
         return None
@@ -427,7 +413,7 @@ def crossings_of(points: np.ndarray, state: State, upper_first: list[bool]) -> t
     # Sorted by the earlier parameter, intersection k is crossing k + 1 of the relabelled state.
     label_of = {new: old for old, new in _relabelling(state).items()}
     found = []
-    for k, (s, t, _) in enumerate(sorted(fast_intersections(points))):
+    for k, (s, t, _) in enumerate(sorted(self_crossings(points))):
         upper, lower = (s, t) if upper_first[k] else (t, s)
         i = int(np.floor(s))
         position = points[i] + (s - i) * (points[i + 1] - points[i])
@@ -441,17 +427,6 @@ def _relabelling(state: State) -> dict[int, int]:
 
 
 # --- relaxation --------------------------------------------------------------------------
-
-
-def arc_length(points: np.ndarray) -> np.ndarray:
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
-
-
-def resample(points: np.ndarray, count: int) -> np.ndarray:
-    """``count`` points evenly spaced by arc length along the polyline."""
-    arc = arc_length(points)
-    targets = np.linspace(0.0, arc[-1], count)
-    return np.column_stack([np.interp(targets, arc, column) for column in points.T])
 
 
 def _to_length(points: np.ndarray, length: float) -> np.ndarray:

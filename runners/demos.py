@@ -20,6 +20,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 from knotasp.runners.execute import Frame, Runner, RunResult
+from knotasp.runners.params import PARAMS, RunnerParams
 from knotasp.runners.rig import ArmWorld
 from knotasp.sim.truth import true_state
 from knotasp.sim.world import WorldParams
@@ -98,13 +99,16 @@ def write_video(frames: list[Frame], path: str, fps: float = 3.0) -> None:
     subprocess.run(command, input=b"".join(np.ascontiguousarray(i).tobytes() for i in images), check=True)
 
 
-def setup(mode: str, state: State, fix_left: bool, params: WorldParams) -> tuple[State, State, Setting, str]:
-    """Start, goal, planner setting and identity of a demo."""
+def setup(mode: str, state: State, fixed: tuple[str, ...], ops: tuple[str, ...]) -> tuple[State, State, Setting, str]:
+    """Start, goal, planner setting and identity of a demo.
+
+    Type-IV operations alone are planned as the paper's one hand (Fig. 6); with any other operation
+    every grasp is planned and the techniques take the front-side ones (the hand is above)."""
+    one_hand = ops == ("UO_IV",)
     if mode == "ravel":
-        fixed = ("left",) if fix_left else ()
-        return state, STRAIGHT, Setting(("UO_IV",), fixed=fixed, one_hand=True), "shape"
+        return state, STRAIGHT, Setting(ops, fixed=fixed, one_hand=one_hand), "shape"
     if mode == "tie":
-        return STRAIGHT, state, Setting(("UO_IV",), one_hand=True), "labels"
+        return STRAIGHT, state, Setting(ops, one_hand=one_hand), "labels"
     raise ValueError(f"unknown mode {mode!r}: ravel or tie")
 
 
@@ -124,26 +128,32 @@ def simulate(
     video: str | None = None,
     progress: Callable[[str], None] | None = None,
     params: WorldParams | None = None,
+    runner_params: RunnerParams | None = None,
+    ops: tuple[str, ...] = ("UO_IV",),
+    fix_right: bool = False,
 ) -> dict:
     """Run a demo in the simulator and return the JSON report of ``knotasp simulate``.
 
     ``mode`` "ravel": lay ``state`` and ravel it to E_l-E_r. ``mode`` "tie": lay a straight
     rope and tie ``state`` (the goal) one-handed with CO_IV steps over dividing points.
     E_l is always clamped (the eye finds E_l by the clamp), so the planner is asked for plans
-    that leave it, and ``fix_left`` only matters for which plans the ravel planner may return.
+    that leave it, and ``fix_left`` only matters for which plans the ravel planner may return;
+    ``fix_right`` keeps the planner from moving E_r (it is not clamped in the world).  ``ops``
+    are the operations the planner may use.
     """
     from knotasp.planner import Problem, solve
 
     wall = time.perf_counter()
     params = params or WorldParams()
-    start, goal, setting, identity = setup(mode, state, fix_left, params)
+    fixed = tuple(end for end, on in (("left", fix_left), ("right", fix_right)) if on)
+    start, goal, setting, identity = setup(mode, state, fixed, ops)
     world = ArmWorld(params)
     drawing = straight_rope(params) if mode == "tie" else draw_curve(start, length=params.length, radius=params.radius)
     world.lay(noisy(drawing, seed), settle=1.0)
     # Re-planning starts from a perceived state, whose labels are only the order of appearance.
-    runner = Runner(world, setting, goal, identity="relabel" if mode == "tie" else identity, progress=progress)
-    if mode == "tie":
-        runner.dividing = dividing_points(goal, params)
+    dividing = dividing_points(goal, params) if mode == "tie" else None
+    runner = Runner(world, setting, goal, "relabel" if mode == "tie" else identity, runner_params or PARAMS,
+                    progress=progress, dividing=dividing)  # fmt: skip
     result: RunResult
     plans = solve(Problem(start, goal, setting, identity=identity)).plans
     result = runner.run(right_end_first(plans))

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from knotasp.sim import eye
@@ -21,6 +22,7 @@ from knotasp.sim.world import Camera
 from skimage.morphology import skeletonize
 
 from knotasp.notation import State
+from knotasp.polyline import Polyline, arc_length
 
 
 @dataclass(frozen=True)
@@ -36,14 +38,19 @@ class Observation:
     touching: bool = False  # read only after freeing a rope end that touches a strand (see _untouch)
     out_of_view: bool = False  # some rope reaches the edge of the image: part of it is not seen
 
+    @cached_property
+    def rope(self) -> Polyline:
+        """The traced centre line as a polyline (arc length from E_l)."""
+        assert self.line is not None
+        return Polyline(self.line)
+
     @property
     def arc(self) -> np.ndarray:
-        assert self.line is not None
-        return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.line, axis=0), axis=1))])
+        return self.rope.arc
 
     @property
     def length(self) -> float:
-        return float(self.arc[-1])
+        return self.rope.length
 
     def symbol_arc(self, index: int) -> float:
         """Arc length of symbol ``index`` of the state path: -1 is E_l, len(state) is E_r."""
@@ -52,9 +59,7 @@ class Observation:
         return self.length if index >= len(self.passage_arcs) else self.passage_arcs[index]
 
     def point(self, s: float) -> np.ndarray:
-        arc = self.arc
-        s = float(np.clip(s, 0.0, arc[-1]))
-        return np.array([np.interp(s, arc, self.line[:, 0]), np.interp(s, arc, self.line[:, 1])])
+        return self.rope.point(s)
 
     def height(self, s: float) -> float:
         """Top of the rope above the table at arc ``s`` (from the depth image)."""
@@ -71,12 +76,8 @@ class Observation:
         return self.skeleton[k, :2].copy(), float(self.skeleton[k, 2])
 
     def tangent(self, s: float, reach: float = 0.01) -> np.ndarray:
-        """Unit tangent (towards E_r) at arc ``s``, by a central difference over ``reach`` m.
-
-        Near an end (or past it) the difference is taken over the last 2 ``reach`` of rope."""
-        s = float(np.clip(s, reach, max(self.length - reach, reach)))
-        d = self.point(s + reach) - self.point(s - reach)
-        return d / (np.linalg.norm(d) + 1e-12)
+        """Unit tangent (towards E_r) at arc ``s`` over ``reach`` m either side (see Polyline.tangent)."""
+        return self.rope.tangent(s, reach)
 
 
 def _untouch(graph: eye.SkeletonGraph, view: eye.View) -> eye.SkeletonGraph:
@@ -131,7 +132,7 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
             return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
     line, heights, marks = _polyline(traced)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+    arc = arc_length(line)
     arcs = tuple(float(arc[m]) for m in marks)
     return Observation(traced.state, ambiguous, line, arcs, heights, skeleton, touching, out_of_view)
 

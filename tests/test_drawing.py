@@ -137,3 +137,20 @@ def test_crossing_heights_report_a_crossing_they_cannot_lift() -> None:
     z, short = crossing_heights(xy, guide, lift=0.0066, step=0.0026)
     assert short == pytest.approx(0.0066)
     assert z.max() == pytest.approx(0.0)  # nothing is raised for nothing
+
+
+def test_polyline_measures_and_meets_lines() -> None:
+    """The one polyline type: arc length, point and tangent at an arc length, ray and segment hits."""
+    from knotasp.polyline import Polyline, self_crossings
+
+    square = Polyline(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]))
+    assert square.length == pytest.approx(3.0)
+    assert np.allclose(square.point(1.5), [1.0, 0.5]) and np.allclose(square.point(9.0), [0.0, 1.0])
+    assert np.allclose(square.tangent(1.5, 0.1), [0.0, 1.0])
+    everywhere = np.ones(4, dtype=bool)
+    assert square.ray_hit(np.array([0.5, 0.5]), np.array([1.0, 0.0]), everywhere, 0.0) == pytest.approx(1.5)
+    assert square.ray_hit(np.array([0.5, 0.5]), np.array([0.0, -1.0]), ~everywhere, 0.0) is None
+    assert square.segment_hits(np.array([0.5, -1.0]), np.array([0.5, 2.0]), ~everywhere) == 2
+    loop = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, -1.0]])
+    ((s, t, _),) = self_crossings(loop)
+    assert s == pytest.approx(0.5) and t == pytest.approx(3.5)

@@ -13,13 +13,14 @@ import numpy as np  # noqa: E402
 from knotasp.runners.demos import STRAIGHT, noisy, simulate, straight_rope  # noqa: E402
 from knotasp.runners.execute import Runner  # noqa: E402
 from knotasp.runners.observe import observe  # noqa: E402
+from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
 from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
 
 from knotasp.drawing import draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
-from knotasp.solver import Plan, Setting  # noqa: E402
+from knotasp.solver import Plan, Setting, successors  # noqa: E402
 
 pytestmark = pytest.mark.sim
 RAVEL = Setting(("UO_IV",), fixed=("left",), one_hand=True)
@@ -27,13 +28,13 @@ OVERHAND = resolve_state("overhand")
 SEED = 3  # the laid start's shape noise: one the full ravel succeeds on with the default rope (5 of seeds 0-7 do)
 
 
-def overhand_runner(seed: int | None = None, **options) -> Runner:
+def overhand_runner(seed: int | None = None, max_steps: int = PARAMS.max_steps, **options) -> Runner:
     """The runner on a laid overhand knot (``seed``: with the demos' shape noise)."""
     params = WorldParams()
     world = ArmWorld(params)
     drawing = draw_curve(OVERHAND, length=params.length, radius=params.radius)
     world.lay(drawing if seed is None else noisy(drawing, seed), settle=1.0)
-    return Runner(world, RAVEL, STRAIGHT, **options)
+    return Runner(world, RAVEL, STRAIGHT, params=replace(PARAMS, max_steps=max_steps), **options)
 
 
 def test_first_step_of_the_case_study() -> None:
@@ -124,3 +125,31 @@ def test_ties_the_overhand_of_fig7() -> None:
     assert report["success"], report
     assert report["true_final"] == goal.relabelled().ascii() == report["final"], report
     assert [s["op"] for s in report["steps"]] == ["CO_IV"] * 3 and report["replans"] == 0, report
+
+
+SHORT = replace(WorldParams(), length=0.5, vertices=51)  # 1 cm edges as the default rope, fewer of them
+
+
+@pytest.mark.parametrize(("start", "op"), [("1u+ 2u- 1l+ 2l-", "UO_II"), ("1u- 1l-", "UO_I")])
+def test_ravel_executes_the_planned_operation(start: str, op: str) -> None:
+    """A bigon slid apart (UO_II) and a kink turned over (UO_I) on a short rope, planned with that
+    operation only: the step is executed as planned and the true final state is E_l-E_r."""
+    report = simulate("ravel", resolve_state(start), fix_left=True, seed=0, params=SHORT, ops=(op,))
+    assert [s["op"] for s in report["steps"]] == [op], report
+    assert report["true_final"] == "E_l-E_r" and report["success"], report
+
+
+def test_a_strand_slid_across_a_crossing() -> None:
+    """AO_III(1,2,3): the side of a triangle carried across its third crossing; the true state
+    after it is the planner's successor (the crossings reordered, none removed)."""
+    start = resolve_state("1u+ 2u- 1l+ 3u- 3l- 2l-")
+    step, goal = next((s, t) for s, t in successors(start, Setting(("AO_III",))) if s.op == "AO_III")
+    params = replace(WorldParams(), length=0.6, vertices=61)
+    world = ArmWorld(params)
+    world.lay(noisy(draw_curve(start, length=params.length, radius=params.radius), 0), settle=1.0)
+    runner = Runner(world, Setting(("AO_III",)), goal)
+    result = runner.run(runner.plan_from(start))
+    assert [s.step.op for s in result.steps] == ["AO_III"], result.message
+    assert true_state(world.vertices()).relabelled() == goal.relabelled()
+    assert result.success, result.message
+    world.close()

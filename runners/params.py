@@ -1,0 +1,82 @@
+"""Every tuned number of the runner, with its unit, in one place that trials can vary."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class RunnerParams:
+    """The runner's budgets, the techniques' geometry and the corrective moves' sizes.
+
+    Why each value is what it is (and what else was tried) is in docs/runner.md."""
+
+    # --- budgets -------------------------------------------------------------------------------
+    max_replans: int = 4  # re-plans in one run
+    max_steps: int = 12  # steps (planned or re-planned) in one run
+    max_retries: int = 4  # grasps tried per move; looks at an unclear rope before a run gives up
+    max_unclear: int = 12  # corrective moves on unclear views in one step (a long pull may need many)
+    max_relooks: int = 2  # extra looks at a state no plan leaves (it may be a misreading)
+    bound: float = 0.5  # m pulled in one step before giving up (the longest end is about this)
+    bound_stretch: float = 2.0  # the bound is stretched to this many times while the end still shortens
+    shortening: float = 0.01  # m the end must shorten over the last two clear views to count as shortening
+
+    # --- looking -------------------------------------------------------------------------------
+    settle: float = 0.5  # s the rope settles before the first look
+    settle_more: float = 0.7  # s more settling at every further look at an unclear rope
+    looks: int = 3  # looks at an unclear rope by default
+    looks_in_step: int = 2  # looks after each move of a step
+    tangent_reach: float = 0.01  # m either side over which a tangent is taken
+
+    # --- grasping ------------------------------------------------------------------------------
+    grasp_shift: float = 0.01  # m along the rope between the places tried after a missed grasp
+    end_margin: float = 0.01  # m from a rope end inside which no grasp is tried
+
+    # --- UO_IV: an end taken out of its crossing -----------------------------------------------
+    increment: float = 0.02  # m per increment: small enough not to overshoot the next state
+    near: float = 0.03  # m from a crossing at which the rope is held: the 2.4 cm pads must miss the other strand
+    pulls: int = 12  # increments of pulling a down-end before lifting the end instead
+    loop_share: float = 0.85  # a kink's end is pulled out in one go if that pull is this share of its loop or less
+    up_end_lift: float = 0.04  # m an up-end is lifted while carried back over its crossing
+    turn_over_lift: float = 0.1  # m a loop is lifted while it is turned over
+
+    # --- UO_II, AO_III: a strand slid across the other strands --------------------------------
+    slide_beyond: float = 0.04  # m the held strand is carried past the place it must cross
+    slide_lift: float = 0.02  # m an upper strand is lifted while carried over the others
+
+    # --- CO_IV: an end laid across a strand (tying) --------------------------------------------
+    tip_hold: float = 0.02  # m from its tip at which the end is held
+    tuck_hold: float = 0.015  # m from its tip at which an end to be tucked under is held
+    cross_lift: float = 0.03  # m the end (or a strand over a tucked end) is lifted while carried across
+    tuck_lift: float = 0.02  # m the end is lifted while laid beside the strand that goes over it
+    approach: float = 0.04  # m short of (and past) the strand at which a crossing carry turns across it
+    beyond_inside: float = 0.06  # m at most that an end laid inside the knot is carried past its strand
+    kink_back: float = 0.4  # share of the way back to the previous passage at which a kink's end crosses
+    view_margin: float = 0.04  # m kept inside the camera's view at the end of a carry
+    tuck_far: float = 0.07  # m off the strand at which the tip to be tucked is first laid
+    tuck_near: float = 0.03  # m off the strand at which the tip to be tucked ends, pointing at it
+    tuck_window: float = 0.05  # m either side of D_i^u searched for the strand's point nearest the tip
+    tuck_carry: float = 0.07  # m the strand is carried over the tucked tip at first
+    tuck_more: float = 0.01  # m further it is carried at every second try
+    flank: float = 0.02  # m kept clear of the passages that flank a dividing point
+    own_piece: float = 0.03  # m before its last crossing from which rope counts as the end's own piece
+    around_place: float = 0.03  # m either side of a crossing place not counted as rope the carry meets
+    lead_start: float = 0.01  # m along the end's line before a strand it meets counts
+    place_step: float = 0.01  # m between the places tried for a crossing inside the knot
+
+    # --- corrective moves ----------------------------------------------------------------------
+    push: float = 0.015  # m an end touching a strand is pushed sideways off it
+    push_lift: float = 0.01  # m the pushed (or laid) end is lifted on the way
+    crowd_offset: float = 0.012  # m either side of the end at which the rope seen is counted
+    crowd_radius: float = 0.008  # m around those points within which seen rope counts
+    tip_back: float = 0.02  # m from the tip at which a touching end is held to lay it clear
+    tip_own: float = 0.06  # m of the end's own rope not counted as the strand it touches
+    tip_lay: float = 0.03  # m the touching tip is laid away from that strand
+    tip_parallel: float = 0.004  # m below which the tip counts as lying on the strand (laid back along itself)
+    draw_on: float = 0.02  # m an end left against a strand by a whole move is drawn on
+    edge_inside: float = 0.04  # m inside the edge of the view at which rope out of view is held
+    edge_around: float = 0.01  # m around the held point over which the rope's direction is taken
+    edge_draw: float = 0.12  # m the rope is drawn back towards the middle of the view
+
+
+PARAMS = RunnerParams()

@@ -1,0 +1,96 @@
+"""The interface every technique has: the move it returns, what it is told, and how it fails."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from knotasp.runners.observe import Observation
+from knotasp.runners.params import RunnerParams
+from knotasp.sim.world import Camera
+
+from knotasp.notation import State
+from knotasp.operations import Step
+
+
+@dataclass(frozen=True)
+class Move:
+    """One hand move: where to grasp (arc length on the observed line), which way to carry."""
+
+    at: float
+    path: list[np.ndarray]  # (2,) offsets (m) on the table through which the held point is carried
+    lift: float  # m: carry it this high on the way (over the strands it passes)
+    heading: np.ndarray | None = None  # turn the hand on the way so the held rope ends up along this
+    glide: bool = False  # come down along the last leg, not straight down (ArmWorld.carry)
+    whole: bool = False  # the end is carried all the way at once: an unsure view is met by drawing it on
+
+    @property
+    def length(self) -> float:
+        return float(sum(np.linalg.norm(b - a) for a, b in zip([np.zeros(2), *self.path], self.path)))
+
+    def put_down(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
+        """Where on the table the held point is put down, and the direction of the last leg."""
+        legs = [np.zeros(2), *self.path]
+        last = legs[-1] - legs[-2]
+        return obs.point(self.at) + legs[-1], last / np.linalg.norm(last)
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """How far a step has got: the moves made, and whether what is left still shrinks."""
+
+    done: int  # increments made in this step
+    shortening: bool = False  # what is left (Technique.remaining) got shorter over the last clear views
+
+
+@dataclass(frozen=True)
+class Context:
+    """What a technique may know besides the step and the view."""
+
+    params: RunnerParams
+    goal: State
+    camera: Camera
+    say: Callable[[str], None]
+    dividing: dict[tuple[int, str], float] | None = None  # tying: D_i^u, D_i^l as fractions of the rope
+
+
+class StepFailed(RuntimeError):
+    def __init__(self, message: str, record: object | None = None) -> None:
+        super().__init__(message)
+        self.record = record  # what the failed step did before giving up (a StepRecord)
+
+
+class Technique:
+    """Turns a plan step, its planned state, a clear view and the attempt into the next hand move."""
+
+    def __init__(self, context: Context) -> None:
+        self.context = context
+        self.params = context.params
+
+    def next_move(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> Move:
+        raise NotImplementedError
+
+    def remaining(self, step: Step, state: State, obs: Observation) -> float | None:
+        """Length (m) still to go, if the technique measures one (the runner watches it shrink)."""
+        return None
+
+    def end_crossing(self, step: Step, state: State, obs: Observation) -> float | None:
+        """Arc of the crossing the step's end is taken out of, if it moves an end through one
+        (on an unclear view the runner then pushes that end off the strand it may lie against)."""
+        return None
+
+
+def passage_index(state: State, label: int, part: str) -> int:
+    """Symbol index in ``state`` of the passage ``part`` of crossing ``label``."""
+    return next(i for i, p in enumerate(state.passages) if p.label == label and p.part == part)
+
+
+def node_index(node: str, state: State) -> int:
+    """Symbol index in ``state`` of an ASP node: -1 for E_l, len(state) for E_r."""
+    if node == "el":
+        return -1
+    if node == "er":
+        return len(state)
+    label, part = node[2:-1].split(",")
+    return passage_index(state, int(label), part)

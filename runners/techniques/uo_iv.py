@@ -1,0 +1,63 @@
+"""UO_IV with one hand: a rope end taken back out of its crossing (docs/runner.md, UO_IV)."""
+
+from __future__ import annotations
+
+from knotasp.runners.corrections import turn_over
+from knotasp.runners.observe import Observation
+from knotasp.runners.technique import Attempt, Move, StepFailed, Technique
+
+from knotasp.grasps import default_grasp
+from knotasp.notation import State
+from knotasp.operations import Step
+
+
+def terminal(step: Step, state: State) -> int:
+    """Symbol index of the passage of the step's crossing nearest the step's end."""
+    ends = [i for i, p in enumerate(state.passages) if p.label == step.crossings[0]]
+    return ends[-1] if step.end == "right" else ends[0]
+
+
+class UncrossEnd(Technique):
+    """Up-end (the terminal segment on top): the planner's ALONG grasp, the end carried back over
+    the crossing in one move.  Down-end: held just behind the crossing and pulled back along its
+    axis in increments (not the planner's grasp: carried ACROSS, the upper strand drags the whole
+    knot); a kink's end pulled out in one go or its loop turned over, chosen by the loop's length."""
+
+    def remaining(self, step: Step, state: State, obs: Observation) -> float:
+        """Length (m) of the observed rope from the crossing to the step's end."""
+        tip = obs.symbol_arc(len(state) if step.end == "right" else -1)
+        return abs(tip - obs.symbol_arc(terminal(step, state)))
+
+    def end_crossing(self, step: Step, state: State, obs: Observation) -> float:
+        return obs.symbol_arc(terminal(step, state))
+
+    def next_move(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> Move:
+        grasp = default_grasp(step.grasps)
+        if grasp is None or grasp.segment is None:
+            raise StepFailed(f"{step} carries no segment grasp")
+        p, done = self.params, attempt.done
+        right = step.end == "right"
+        outward = 1.0 if right else -1.0  # arc direction from the crossing towards the step's end
+        end = terminal(step, state)
+        s0 = obs.symbol_arc(end)
+        tip = obs.symbol_arc(len(state) if right else -1)
+        previous = end - 1 if right else end + 1
+        loop = 0 <= previous < len(state) and state.passages[previous].label == step.crossings[0]
+        # The planner says which kind of crossing it is: ALONG at an up-end, ACROSS at a down-end.
+        if grasp.motion == "along" or (done >= p.pulls and not loop and not attempt.shortening):
+            # Held past the crossing, lifted and carried back over it by the end's length.
+            at = s0 + outward * min(p.near, 0.5 * abs(tip - s0))
+            reach = abs(tip - at) + p.near + p.increment * (done % p.pulls)
+            return Move(at, [-outward * reach * obs.tangent(s0, p.tangent_reach)], lift=p.up_end_lift, whole=True)
+        behind = obs.symbol_arc(previous)
+        hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
+        stalled = done >= p.pulls and done % p.pulls == 0 and not attempt.shortening
+        if loop and (done == 0 or stalled):
+            pull = abs(tip - s0) + p.near
+            self.context.say(f"a kink: the end needs a pull of {pull:.2f} m, its loop is {abs(s0 - behind):.2f} m")
+            if done == 0 and pull <= p.loop_share * abs(s0 - behind):
+                # A long loop takes up what the hand pushes: the end is drawn out in one pull.
+                return Move(hold, [-outward * pull * obs.tangent(s0, p.tangent_reach)], lift=0.0)
+            # A short loop would be pushed round: it is turned over across the end's line.
+            return turn_over(obs, 0.5 * (behind + s0), obs.point(s0), outward * obs.tangent(s0, p.tangent_reach), p)
+        return Move(hold, [-outward * p.increment * obs.tangent(hold, p.tangent_reach)], lift=0.0)
