@@ -10,6 +10,7 @@ from knotasp.runners.observe import Observation
 from knotasp.runners.params import RunnerParams
 from knotasp.sim.world import Camera
 
+from knotasp.grasps import Grasp, default_grasp
 from knotasp.notation import State
 from knotasp.operations import Step
 
@@ -94,3 +95,13 @@ def node_index(node: str, state: State) -> int:
         return len(state)
     label, part = node[2:-1].split(",")
     return passage_index(state, int(label), part)
+
+
+def front_grasp(step: Step) -> Grasp:
+    """The planner's preferred grasp of ``step`` that holds a segment from the front (the hand is above)."""
+    grasp = default_grasp(step.grasps)
+    if grasp is None or grasp.segment is None:
+        raise StepFailed(f"{step} carries no segment grasp")
+    if grasp.side == "back":
+        raise StepFailed(f"{step}: the planner's grasp is from the back, which the hand above cannot reach")
+    return grasp

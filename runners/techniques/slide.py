@@ -5,22 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 from knotasp.runners.observe import Observation
-from knotasp.runners.technique import Attempt, Move, StepFailed, Technique, node_index
+from knotasp.runners.technique import Attempt, Move, Technique, front_grasp, node_index
 
-from knotasp.grasps import Grasp, default_grasp
 from knotasp.notation import State
 from knotasp.operations import Step
 from knotasp.polyline import perpendicular
-
-
-def front_grasp(step: Step) -> Grasp:
-    """The planner's preferred grasp of ``step`` that holds a segment from the front (the hand is above)."""
-    grasp = default_grasp(step.grasps)
-    if grasp is None or grasp.segment is None:
-        raise StepFailed(f"{step} carries no segment grasp")
-    if grasp.side == "back":
-        raise StepFailed(f"{step}: the planner's grasp is from the back, which the hand above cannot reach")
-    return grasp
 
 
 class SlideStrand(Technique):

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from knotasp.runners.corrections import turn_over
 from knotasp.runners.observe import Observation
-from knotasp.runners.technique import Attempt, Move, Technique, node_index, passage_index
-from knotasp.runners.techniques.slide import front_grasp
+from knotasp.runners.technique import Attempt, Move, Technique, front_grasp, node_index, passage_index
 
 from knotasp.notation import State
 from knotasp.operations import Step

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 from knotasp.runners.observe import Observation
-from knotasp.runners.technique import node_index
-from knotasp.runners.techniques.slide import SlideStrand, front_grasp
+from knotasp.runners.technique import front_grasp, node_index
+from knotasp.runners.techniques.slide import SlideStrand
 
 from knotasp.notation import State
 from knotasp.operations import Step

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from knotasp.runners.corrections import turn_over
 from knotasp.runners.observe import Observation
-from knotasp.runners.technique import Attempt, Move, StepFailed, Technique
+from knotasp.runners.technique import Attempt, Move, Technique, front_grasp
 
-from knotasp.grasps import default_grasp
 from knotasp.notation import State
 from knotasp.operations import Step
 
@@ -32,9 +31,7 @@ class UncrossEnd(Technique):
         return obs.symbol_arc(terminal(step, state))
 
     def next_move(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> Move:
-        grasp = default_grasp(step.grasps)
-        if grasp is None or grasp.segment is None:
-            raise StepFailed(f"{step} carries no segment grasp")
+        front_grasp(step)  # the planner's grasp must be one the hand above can take
         p, done = self.params, attempt.done
         right = step.end == "right"
         outward = 1.0 if right else -1.0  # arc direction from the crossing towards the step's end
@@ -43,8 +40,8 @@ class UncrossEnd(Technique):
         tip = obs.symbol_arc(len(state) if right else -1)
         previous = end - 1 if right else end + 1
         loop = 0 <= previous < len(state) and state.passages[previous].label == step.crossings[0]
-        # The planner says which kind of crossing it is: ALONG at an up-end, ACROSS at a down-end.
-        if grasp.motion == "along" or (done >= p.pulls and not loop and not attempt.shortening):
+        up_end = state.passages[end].part == "u"  # the one-hand planner's ALONG grasp, b on the end
+        if up_end or (done >= p.pulls and not loop and not attempt.shortening):
             # Held past the crossing, lifted and carried back over it by the end's length.
             at = s0 + outward * min(p.near, 0.5 * abs(tip - s0))
             reach = abs(tip - at) + p.near + p.increment * (done % p.pulls)
