@@ -15,16 +15,12 @@ from knotasp.sim.world import Camera
 from knotasp.polyline import perpendicular
 
 
-def turn_over(obs: Observation, at: float, pivot: np.ndarray, axis: np.ndarray, p: RunnerParams,
-              extra: float = 0.0) -> Move:  # fmt: skip
+def turn_over(obs: Observation, at: float, pivot: np.ndarray, axis: np.ndarray, p: RunnerParams) -> Move:
     """A loop turned over: the rope at arc ``at`` lifted and laid down mirrored across the line
-    through ``pivot`` along ``axis`` (and ``extra`` m further the same way)."""
+    through ``pivot`` along ``axis``."""
     d = axis / np.linalg.norm(axis)
     v = obs.point(at) - pivot
-    shift = 2 * (v @ d) * d - 2 * v
-    if extra:
-        shift = shift + extra * shift / (np.linalg.norm(shift) + 1e-12)
-    return Move(at, [shift], lift=p.turn_over_lift)
+    return Move(at, [2 * (v @ d) * d - 2 * v], lift=p.turn_over_lift)
 
 
 def free_end(hand: Manipulator, end: str, crossing: float, clear: Observation, now: Observation,

@@ -80,7 +80,8 @@ class Runner:
     frames: list[Frame] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self.context = Context(self.params, self.goal, self.world.camera, self.say, self.dividing)
+        fixed = tuple(sorted({"left", *self.setting.fixed}))  # E_l is clamped in the world
+        self.context = Context(self.params, self.goal, self.world.camera, self.say, self.dividing, fixed)
         self.hand = Manipulator(self.world, self.params, lambda caption: self.look(caption, attempts=1), self.say)
 
     # --- looking ---------------------------------------------------------------------------

@@ -54,6 +54,7 @@ class Context:
     camera: Camera
     say: Callable[[str], None]
     dividing: dict[tuple[int, str], float] | None = None  # tying: D_i^u, D_i^l as fractions of the rope
+    fixed: tuple[str, ...] = ("left",)  # the ends the hand must not move (E_l is always clamped)
 
 
 class StepFailed(RuntimeError):
