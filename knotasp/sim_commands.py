@@ -17,6 +17,7 @@ from pathlib import Path
 
 from knotasp.examples import resolve_state
 from knotasp.notation import State
+from knotasp.operations import parse_ops
 from knotasp.usage import UsageError
 
 MAX_CROSSINGS = 8  # the most the world lays: 1.25 m of rope on 1 cm edges in the camera's 0.61 m view
@@ -118,6 +119,8 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     simulate.add_argument("mode", choices=("ravel", "tie"), help="ravel STATE to E_l-E_r, or tie STATE from E_l-E_r")
     simulate.add_argument("state", help="state (ASCII or paper form) or library name")
     simulate.add_argument("--fix-left", action="store_true", help="the left end is clamped (the case study)")
+    simulate.add_argument("--fix-right", action="store_true", help="the planner leaves the right end where it is")
+    simulate.add_argument("--ops", help="comma-separated operations the planner may use (default UO_IV, one hand)")
     simulate.add_argument("--seed", type=seed, default=0, help="seed of the initial shape noise")
     simulate.add_argument("--video", metavar="FILE", help="save the camera view as .mp4 or .gif")
     simulate.add_argument("--json", action="store_true", help="print one JSON object")
@@ -178,6 +181,7 @@ def run_scene(args: argparse.Namespace) -> int:
 def run_simulate(args: argparse.Namespace) -> int:
     output(args.video, (".gif", ".mp4"), "videos")
     state = layable(args.state)
+    ops = parse_ops(args.ops) if args.ops else ("UO_IV",)
     simulator()
     from knotasp.runners.demos import simulate
 
@@ -185,7 +189,10 @@ def run_simulate(args: argparse.Namespace) -> int:
         if not args.json or sys.stderr.isatty():
             print(message, file=sys.stderr, flush=True)
 
-    report = simulate(args.mode, state, fix_left=args.fix_left, seed=args.seed, video=args.video, progress=show)
+    report = simulate(
+        args.mode, state, args.fix_left, args.seed, args.video, show, ops=ops, fix_right=args.fix_right,
+        max_wall=args.max_wall,
+    )  # fmt: skip
     if args.json:
         print(json.dumps(report, indent=1))
     else:
@@ -200,6 +207,9 @@ def run_simulate(args: argparse.Namespace) -> int:
         )
         if args.video:
             print(f"video: {args.video}")
+    if report["stopped"]:
+        print(f"knotasp: {report['message']}; the report and video cover the run so far", file=sys.stderr)
+        return report["stopped"]["exit_status"]
     return 0 if report["success"] else 1
 
 

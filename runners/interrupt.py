@@ -28,11 +28,12 @@ class Stopped(BaseException):
 
 
 @contextmanager
-def stoppable(max_wall: float | None = None, interrupts: bool = True) -> Iterator[None]:
-    """Within the block, SIGINT and SIGTERM (if ``interrupts``) and, after ``max_wall`` seconds,
-    SIGALRM raise ``Stopped``.
+def stoppable(max_wall: float | None = None) -> Iterator[None]:
+    """Within the block, SIGINT and SIGTERM and, after ``max_wall`` seconds, SIGALRM raise ``Stopped``.
 
-    Signals reach the main thread only; elsewhere (a Ray task on a thread) the block runs unguarded.
+    A process that finds SIGINT ignored (a trial worker, whose parent acts on Ctrl-C) keeps both
+    interrupts as they are and is bounded only in time.  Signals reach the main thread only;
+    elsewhere (a Ray task on a thread) the block runs unguarded.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -42,7 +43,8 @@ def stoppable(max_wall: float | None = None, interrupts: bool = True) -> Iterato
         reason = f"--max-wall {max_wall:g} s reached" if signum == signal.SIGALRM else signal.Signals(signum).name
         raise Stopped(signum, reason)
 
-    handled = (signal.SIGINT, signal.SIGTERM, signal.SIGALRM) if interrupts else (signal.SIGALRM,)
+    worker = signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+    handled = (signal.SIGALRM,) if worker else (signal.SIGINT, signal.SIGTERM, signal.SIGALRM)
     before = {s: signal.signal(s, stop) for s in handled}
     if max_wall:
         signal.setitimer(signal.ITIMER_REAL, max_wall)

@@ -15,14 +15,13 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
-import signal
 import statistics
 from collections.abc import Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 
 import numpy as np
-from knotasp.runners.interrupt import Stopped, ignore_interrupts, stoppable
+from knotasp.runners.interrupt import ignore_interrupts
 from knotasp.sim.world import WorldParams
 
 HELD_OUT = range(1000, 1020)  # seeds never developed on
@@ -96,19 +95,15 @@ def run_trial(spec: TrialSpec) -> dict:
     from knotasp.examples import resolve_state
 
     try:
-        with stoppable(spec.max_wall, interrupts=False):  # a stop is the parent's to act on
-            report = simulate(
-                spec.mode,
-                resolve_state(spec.knot),
-                fix_left=spec.fix_left,
-                seed=spec.seed,
-                params=trial_params(spec.seed),
-                video=spec.video,
-            )
-    except Stopped as stop:
-        if stop.signum != signal.SIGALRM:  # the user stopped the whole run, not this trial
-            raise
-        return failed(spec, f"stopped: {stop.reason}")
+        report = simulate(
+            spec.mode,
+            resolve_state(spec.knot),
+            fix_left=spec.fix_left,
+            seed=spec.seed,
+            params=trial_params(spec.seed),
+            video=spec.video,
+            max_wall=spec.max_wall,
+        )
     except Exception as error:  # noqa: BLE001 - any crash of the world or the runner fails this trial only
         return failed(spec, f"{type(error).__name__}: {error}")
     return report | _identity(spec)
