@@ -111,7 +111,10 @@ def run_trial(spec: TrialSpec) -> dict:
 
 def run_local(specs: list[TrialSpec], workers: int) -> Iterator[dict]:
     """Trials in ``workers`` processes on this machine, yielded as they finish."""
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=ignore_interrupts)
+    # Forked from a process with threads (Ray's, a renderer's) a worker may hang on a lock it copied:
+    # workers start from a fresh server process instead.
+    context = multiprocessing.get_context("forkserver")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=ignore_interrupts)
     try:
         futures = {pool.submit(run_trial, spec): spec for spec in specs}
         for future in as_completed(futures):
