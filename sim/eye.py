@@ -47,19 +47,57 @@ class SeenCrossing:
     sign: int
 
 
+# What the eye may be unsure of (:attr:`Unsure.kind`).
+HIDDEN = "hidden rope"  # no rope, rope in pieces, out of view, too little of it, no clamp
+END_UNKNOWN = "left end unknown"  # two rope ends, but which one the clamp holds is not clear
+LOOSE_ENDS = "loose ends"  # the skeleton has not the rope's two ends
+THREE_BRANCH = "three-branch junction"  # a rope end against or on a strand, or a strand hidden there
+UNCOVERED = "uncovered rope"  # the walk from E_l left some rope out
+SHALLOW = "shallow crossing"  # which branch continues which is not clear from the directions
+FLAT = "flat crossing"  # upper and lower strands not told apart by the depth image
+TOUCHING = "touching strands"  # strands that touch can be followed in ways that read differently
+CIRCLE = "closed loop"  # a loop of rope without a junction, or a walk in a circle
+OTHER = "unclear"  # raised with a detail only (callers outside the eye)
+
+
+@dataclass(frozen=True)
+class Unsure:
+    """What the eye could not decide and where: the runner acts on this, never on the text."""
+
+    kind: str  # one of the kinds above (HIDDEN, THREE_BRANCH, ...)
+    where: tuple[float, float] | None  # table xy (m) of the place, None if it has none
+    detail: str  # the same in words, for people
+
+    def __str__(self) -> str:
+        return self.detail
+
+
 @dataclass(frozen=True)
 class Perception:
     state: State | None
-    ambiguous: list[str] = field(default_factory=list)
+    ambiguous: list[str] = field(default_factory=list)  # the details of ``unsure``, for people
     crossings: tuple[SeenCrossing, ...] = ()
+    unsure: Unsure | None = None  # set when ``state`` is None
 
 
 class Ambiguous(Exception):
-    """A step of the pipeline that cannot be decided from the images."""
+    """A step of the pipeline that cannot be decided from the images; ``unsure`` says what and where."""
+
+    def __init__(self, kind: str, detail: str | None = None, where: np.ndarray | None = None) -> None:
+        if detail is None:  # Ambiguous("why"): a detail alone
+            kind, detail = OTHER, kind
+        super().__init__(detail)
+        xy = None if where is None else (round(float(where[0]), 4), round(float(where[1]), 4))
+        self.unsure = Unsure(kind, xy, detail)
 
 
 class Uncovered(Ambiguous):
     """A walk from E_l that reached a rope end without passing every piece of rope."""
+
+
+def near(xy: np.ndarray) -> str:
+    """A table place in words: "near (x, y) m"."""
+    return f"near ({xy[0]:.3f}, {xy[1]:.3f}) m"
 
 
 # --- masks and skeleton ------------------------------------------------------------------
@@ -132,7 +170,8 @@ def skeleton_graph(skeleton: np.ndarray, merge: float) -> SkeletonGraph:
     for k in range(1, count):
         path = _order_path(np.argwhere(pieces == k))
         if path is None:
-            raise Ambiguous(f"closed loop of rope without a junction near pixel {np.argwhere(pieces == k)[0][::-1]}")
+            pixel = np.argwhere(pieces == k)[0][::-1]
+            raise Ambiguous(CIRCLE, f"closed loop of rope without a junction near pixel {pixel}")
         strands.append(Strand(path, _strand_ends(labels, path)))
     return SkeletonGraph(junctions, strands)
 
@@ -211,7 +250,9 @@ PAIR_REACHES = (1.0, 2.0, 3.0)  # multiples of ``reach`` tried in turn by :func:
 PAIR_MARGIN = 0.25  # the best pairing must be straighter than the next by this much (sum of cosines)
 
 
-def pair_ports(graph: SkeletonGraph, junction: int, reach: float, where: str) -> dict[tuple[int, int], tuple[int, int]]:
+def pair_ports(
+    graph: SkeletonGraph, junction: int, reach: float, where: np.ndarray
+) -> dict[tuple[int, int], tuple[int, int]]:
     """Split the four ports of a crossing into the two straightest through-going strands.
 
     Directions are measured over ``reach`` px of each branch first; when that does not
@@ -223,18 +264,21 @@ def pair_ports(graph: SkeletonGraph, junction: int, reach: float, where: str) ->
         try:
             return _pair_ports(graph, junction, scale * reach, where)
         except Ambiguous as error:
-            if "branches" in str(error):
+            if error.unsure.kind == THREE_BRANCH:
                 raise
             why = why or error
     raise why
 
 
 def _pair_ports(
-    graph: SkeletonGraph, junction: int, reach: float, where: str
+    graph: SkeletonGraph, junction: int, reach: float, where: np.ndarray
 ) -> dict[tuple[int, int], tuple[int, int]]:
+    """:func:`pair_ports` over one ``reach``; ``where`` is the junction's table xy."""
     ports = graph.ports(junction)
     if len(ports) != 4:
-        raise Ambiguous(f"skeleton junction {where} has {len(ports)} branches, not the 4 of a crossing")
+        kind = THREE_BRANCH if len(ports) == 3 else SHALLOW
+        detail = f"skeleton junction {near(where)} has {len(ports)} branches, not the 4 of a crossing"
+        raise Ambiguous(kind, detail, where)
     dirs = {p: port_direction(graph, p, reach) for p in ports}
     first = ports[0]
     options = []
@@ -245,9 +289,9 @@ def _pair_ports(
     options.sort(key=lambda o: o[0])
     (bend, pairs), (runner_up, _) = options[0], options[1]
     if bend > -1.0:
-        raise Ambiguous(f"crossing {where}: the strands bend more than 60 degrees in it")
+        raise Ambiguous(SHALLOW, f"crossing {near(where)}: the strands bend more than 60 degrees in it", where)
     if runner_up - bend < PAIR_MARGIN:
-        raise Ambiguous(f"crossing {where}: too shallow to tell which branch continues which")
+        raise Ambiguous(SHALLOW, f"crossing {near(where)}: too shallow to tell which branch continues which", where)
     table = {}
     for a, b in pairs:
         table[a], table[b] = b, a
@@ -308,9 +352,12 @@ def trace(
         port = leave
         used.add(leave[0])
         if len(passages) > 2 * len(graph.junctions):
-            raise Ambiguous("the trace from E_l runs in a circle")
+            raise Ambiguous(CIRCLE, "the trace from E_l runs in a circle")
     if len(used) != len(graph.strands):
-        raise Uncovered(f"the trace from E_l covers {len(used)} of {len(graph.strands)} pieces of rope")
+        left_out = next(s for k, s in enumerate(graph.strands) if k not in used)
+        where = left_out.path[len(left_out.path) // 2]
+        detail = f"the trace from E_l covers {len(used)} of {len(graph.strands)} pieces of rope"
+        raise Uncovered(UNCOVERED, detail, where)
     return passages
 
 
@@ -402,8 +449,7 @@ class View:
         return self.camera.to_table(row_col[1], row_col[0], self.camera.position[2])[:2]
 
     def where(self, row_col: np.ndarray) -> str:
-        x, y = self.table_xy(row_col)
-        return f"near ({x:.3f}, {y:.3f}) m"
+        return near(self.table_xy(row_col))
 
     def height(self, pixels: np.ndarray) -> np.ndarray:
         """Surface height above the table of each pixel (depth is along the optical axis)."""
@@ -483,8 +529,8 @@ def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float
     """How high the passage's strand is just beside the crossing, on both sides."""
     heights = [h for h in (port_height(view, graph, port) for port in (passage.entry, passage.exit)) if h is not None]
     if not heights:
-        where = view.where(graph.junctions[passage.junction].centre)
-        raise Ambiguous(f"crossing {where}: no visible rope beside it to measure")
+        where = view.table_xy(graph.junctions[passage.junction].centre)
+        raise Ambiguous(FLAT, f"crossing {near(where)}: no visible rope beside it to measure", where)
     return float(np.mean(heights))
 
 
@@ -518,11 +564,14 @@ def read_state(view: View, graph: SkeletonGraph, passages: list[Passage2D]) -> t
     parts: dict[int, str] = {}
     signs: dict[int, int] = {}
     for junction, (i, k) in visits.items():
-        where = view.where(graph.junctions[junction].centre)
+        where = view.table_xy(graph.junctions[junction].centre)
         hi, hk = strand_height(view, graph, passages[i]), strand_height(view, graph, passages[k])
         if abs(hi - hk) < MIN_HEIGHT_GAP:
             raise Ambiguous(
-                f"crossing {where}: depth difference {abs(hi - hk) * 1000:.1f} mm below {MIN_HEIGHT_GAP * 1000:.1f} mm"
+                FLAT,
+                f"crossing {near(where)}: depth difference {abs(hi - hk) * 1000:.1f} mm "
+                f"below {MIN_HEIGHT_GAP * 1000:.1f} mm",
+                where,
             )
         upper, lower = (i, k) if hi > hk else (k, i)
         parts[upper], parts[lower] = "u", "l"
@@ -587,15 +636,15 @@ def find_rope(rgb: np.ndarray, heights: np.ndarray | None = None) -> tuple[np.nd
     rope, clamp = colour_mask(rgb, ROPE_HSV), colour_mask(rgb, CLAMP_HSV)
     pieces = _components(rope, 30)
     if not pieces:
-        raise Ambiguous("no rope in view")
+        raise Ambiguous(HIDDEN, "no rope in view")
     if len(pieces) > 1:
-        raise Ambiguous(f"the rope is seen in {len(pieces)} pieces (something hides part of it)")
+        raise Ambiguous(HIDDEN, f"the rope is seen in {len(pieces)} pieces (something hides part of it)")
     if not clamp.any():
-        raise Ambiguous("the left-end clamp is not in view, so E_l is unknown")
+        raise Ambiguous(HIDDEN, "the left-end clamp is not in view, so E_l is unknown")
     rope = fill_pinholes(pieces[0], heights=heights)
     border = np.concatenate([rope[0], rope[-1], rope[:, 0], rope[:, -1]])
     if border.any():
-        raise Ambiguous("the rope leaves the camera view")
+        raise Ambiguous(HIDDEN, "the rope leaves the camera view")
     return rope, clamp
 
 
@@ -607,13 +656,15 @@ def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View |
         ends = [graph.leaving(port)[0] for port in loose[:6]]
         where = ", ".join(view.where(p) if view else f"pixel {p[::-1]}" for p in ends)
         raise Ambiguous(
-            f"the skeleton has {len(loose)} loose ends, not the rope's 2 (hidden, broken or touching rope): {where}"
+            LOOSE_ENDS,
+            f"the skeleton has {len(loose)} loose ends, not the rope's 2 (hidden, broken or touching rope): {where}",
+            view.table_xy(ends[0]) if view and ends else None,
         )
     marker = np.argwhere(clamp)
     gaps = [np.hypot(*(marker - graph.leaving((k, side))[0]).T).min() for k, side in loose]
     best = int(np.argmin(gaps))
     if gaps[best] > 3.0 * width or abs(gaps[0] - gaps[1]) < width:
-        raise Ambiguous("cannot tell which rope end is held by the clamp")
+        raise Ambiguous(END_UNKNOWN, "cannot tell which rope end is held by the clamp")
     return loose[best]
 
 
@@ -630,6 +681,16 @@ class Trace:
     crossings: tuple[SeenCrossing, ...]
 
 
+@dataclass(frozen=True)
+class RopeGraph:
+    """The rope as the skeleton shows it, before any walk: the view, the pruned skeleton graph
+    (E_l freed where a strand lies against it at the clamp) and the clamp mask."""
+
+    view: View
+    graph: SkeletonGraph
+    clamp: np.ndarray
+
+
 def trace_rope(
     rgb: np.ndarray,
     depth: np.ndarray,
@@ -640,6 +701,13 @@ def trace_rope(
 
     ``adjust`` may rework the pruned skeleton graph (given the view, which knows the rope
     width) before the walk, e.g. to free a rope end that touches a strand."""
+    seen = rope_graph(rgb, depth, camera)
+    graph = adjust(seen.graph, seen.view) if adjust is not None else seen.graph
+    return walk_rope(seen.view, graph, seen.clamp)
+
+
+def rope_graph(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> RopeGraph:
+    """Mask, skeleton and pruned skeleton graph of the rope; raises :class:`Ambiguous`."""
     rope, clamp = find_rope(rgb, camera.position[2] - depth)
     skeleton = skeletonize(rope)
     width = float(rope.sum()) / max(int(skeleton.sum()), 1)
@@ -647,8 +715,9 @@ def trace_rope(
     seen_length = float(skeleton.sum()) * camera.metres_per_pixel
     if seen_length < MIN_ROPE_LENGTH:
         raise Ambiguous(
+            HIDDEN,
             f"only {seen_length:.2f} m of rope in view, less than the {MIN_ROPE_LENGTH} m any rope here has: "
-            "the rest is hidden or gone"
+            "the rest is hidden or gone",
         )
     graph = prune_for(skeleton_graph(skeleton, merge=0.5 * width), width)
     if loose_ends(graph) < 2:
@@ -656,25 +725,38 @@ def trace_rope(
         marker = np.argwhere(clamp)
         at_clamp = free_touching_ends(graph, view, 1, lambda centre: np.hypot(*(marker - centre).T).min() < 2.0 * width)
         graph = at_clamp if at_clamp is not None else graph
-    if adjust is not None:
-        graph = adjust(graph, view)
-    pairings = _pairings(view, graph, kiss=False)
-    start = left_end(graph, clamp, width, view)
+    return RopeGraph(view, graph, clamp)
+
+
+Pairing = dict[tuple[int, int], tuple[int, int]]  # port -> the port the rope leaves a junction by
+
+
+def walk_rope(view: View, graph: SkeletonGraph, clamp: np.ndarray, forced: dict[int, Pairing] | None = None) -> Trace:
+    """The walk from E_l over ``graph`` and its reading; ``forced`` gives some junctions their
+    pairing (a reading of a junction the eye cannot pair alone, :mod:`knotasp.sim.hypotheses`)."""
+    forced = forced or {}
+    pairings = _pairings(view, graph, False, forced)
+    start = left_end(graph, clamp, view.width, view)
     try:
         passages, (state, crossings) = _follow(view, graph, start, *pairings)
     except Uncovered:
         # Every walk left rope out: a flat X may be two bends that touch, )(, not a crossing
         # pressed flat (which the walk would cover and the depth check refuse).
-        passages, (state, crossings) = _follow(view, graph, start, *_pairings(view, graph, kiss=True))
+        passages, (state, crossings) = _follow(view, graph, start, *_pairings(view, graph, True, forced))
     return Trace(view, graph, start, passages, state, crossings)
 
 
-def _pairings(view: View, graph: SkeletonGraph, kiss: bool) -> tuple[dict[int, list[dict]], frozenset[int]]:
+def _pairings(
+    view: View, graph: SkeletonGraph, kiss: bool, forced: dict[int, Pairing]
+) -> tuple[dict[int, list[dict]], frozenset[int]]:
     """How the ports of every junction may pair up, and which junctions are touches."""
     width = view.width
     # Four branches with one rope's height between them: strands touching, not crossing.
-    choices, touches = {}, set()
+    choices: dict[int, list[dict]] = {j: [pairing] for j, pairing in forced.items()}
+    touches = set()
     for j, junction in enumerate(graph.junctions):
+        if j in forced:
+            continue
         ports = graph.ports(j)
         flat = len(ports) == 4 and only_touching(view, graph, j)
         touch = touch_pairings(graph, j, 1.5 * width, kiss) if flat else []
@@ -683,7 +765,7 @@ def _pairings(view: View, graph: SkeletonGraph, kiss: bool) -> tuple[dict[int, l
             touches.add(j)
         elif ports:
             try:
-                choices[j] = [pair_ports(graph, j, 1.5 * width, view.where(junction.centre))]
+                choices[j] = [pair_ports(graph, j, 1.5 * width, view.table_xy(junction.centre))]
             except Ambiguous:
                 by_height = depth_pairing(view, graph, j, 1.5 * width)
                 if by_height is None:
@@ -703,7 +785,8 @@ def _follow(
     remain must give one state."""
     open_ = [j for j, options in choices.items() if len(options) > 1]
     if len(open_) > MAX_OPEN_TOUCHES:
-        raise Ambiguous(f"{len(open_)} places where strands touch and could part two ways")
+        where = view.table_xy(graph.junctions[open_[0]].centre)
+        raise Ambiguous(TOUCHING, f"{len(open_)} places where strands touch and could part two ways", where)
     fixed = {j: options[0] for j, options in choices.items() if len(options) == 1}
     walks: list = []
     errors: list[Ambiguous] = []
@@ -717,8 +800,9 @@ def _follow(
     if not walks:  # a walk refused for what it read outweighs one that left rope out
         raise next((error for error in errors if not isinstance(error, Uncovered)), errors[0])
     if len({reading[0] for _, reading in walks}) > 1:
-        where = ", ".join(view.where(graph.junctions[j].centre) for j in open_)
-        raise Ambiguous(f"strands touching {where} can be followed in ways that read differently")
+        places = ", ".join(view.where(graph.junctions[j].centre) for j in open_)
+        where = view.table_xy(graph.junctions[open_[0]].centre)
+        raise Ambiguous(TOUCHING, f"strands touching {places} can be followed in ways that read differently", where)
     return walks[0]
 
 
@@ -727,5 +811,5 @@ def perceive(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Perception:
     try:
         seen = trace_rope(rgb, depth, camera)
     except Ambiguous as why:
-        return Perception(None, [str(why)])
+        return Perception(None, [str(why)], unsure=why.unsure)
     return Perception(seen.state, [], seen.crossings)

@@ -10,7 +10,10 @@ issue) are added as extra ``<worldbody>`` / ``<actuator>`` snippets given to
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # no screen on these machines
 
@@ -43,6 +46,9 @@ class WorldParams:
     camera_fovy: float = 42.0  # degrees: the view spans 0.61 m of table
     image_size: int = 800  # square images, pixels (0.77 mm each on the table)
     lift: float | None = None  # height of an upper strand at a crossing when laid (default 2.2 radii)
+    pixel_noise: float = 0.0  # standard deviation of the Gaussian noise added to each RGB value, 8-bit levels
+    depth_noise: float = 0.0  # m, standard deviation of the Gaussian noise added to each depth pixel
+    noise_seed: int = 0  # seeds the camera noise (a world's images are then reproducible)
 
 
 def sized_for(crossings: int, base: WorldParams | None = None) -> WorldParams:
@@ -159,6 +165,7 @@ class RopeWorld:
         self.model = mujoco.MjModel.from_xml_string(xml)
         self.data = mujoco.MjData(self.model)
         self._renderer: mujoco.Renderer | None = None
+        self._noise = np.random.default_rng(self.params.noise_seed)
         flex = 0
         self._vert0 = self.model.flex_vertadr[flex]
         self._nvert = self.model.flex_vertnum[flex]
@@ -234,7 +241,8 @@ class RopeWorld:
         return steps * self.params.timestep / wall if wall > 0 else float("inf")
 
     def render(self) -> tuple[np.ndarray, np.ndarray]:
-        """RGB (h, w, 3) uint8 and metric depth (h, w) float images from the top camera."""
+        """RGB (h, w, 3) uint8 and metric depth (h, w) float images from the top camera, with the
+        camera noise of the params; saved with the true state while :func:`recording`."""
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.model, self.params.image_size, self.params.image_size)
         r = self._renderer
@@ -244,12 +252,71 @@ class RopeWorld:
         r.enable_depth_rendering()
         depth = r.render().copy()
         r.disable_depth_rendering()
+        rgb, depth = self._add_noise(rgb, depth)
+        if _recorder is not None:
+            _recorder.save(self, rgb, depth)
+        return rgb, depth
+
+    def _add_noise(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        p = self.params
+        if p.pixel_noise > 0:
+            noisy = rgb + self._noise.normal(0.0, p.pixel_noise, rgb.shape)
+            rgb = np.clip(np.round(noisy), 0, 255).astype(np.uint8)
+        if p.depth_noise > 0:
+            depth = (depth + self._noise.normal(0.0, p.depth_noise, depth.shape)).astype(depth.dtype)
         return rgb, depth
 
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+@dataclass
+class FrameRecorder:
+    """Saves camera looks as ``<directory>/<prefix><n>.npz``: the images, the camera, and the
+    true state and vertices (for scoring the eye offline, never for the eye)."""
+
+    directory: Path
+    prefix: str = "frame"
+    count: int = 0
+
+    def save(self, world: RopeWorld, rgb: np.ndarray, depth: np.ndarray) -> Path:
+        from knotasp.sim.truth import true_state
+
+        self.directory.mkdir(parents=True, exist_ok=True)
+        path = self.directory / f"{self.prefix}{self.count:04d}.npz"
+        camera = world.camera
+        vertices = world.vertices()
+        np.savez_compressed(
+            path, rgb=rgb, depth=depth, camera=camera.position, fovy=camera.fovy,
+            true=true_state(vertices).ascii(), vertices=vertices,
+        )  # fmt: skip
+        self.count += 1
+        return path
+
+
+_recorder: FrameRecorder | None = None
+
+
+@contextmanager
+def recording(directory: Path, prefix: str = "frame") -> Iterator[FrameRecorder]:
+    """Within the block, every camera look of every world is saved (:class:`FrameRecorder`)."""
+    global _recorder
+    previous, _recorder = _recorder, FrameRecorder(Path(directory), prefix)
+    try:
+        yield _recorder
+    finally:
+        _recorder = previous
+
+
+def load_frame(path: Path) -> tuple[np.ndarray, np.ndarray, Camera, str]:
+    """RGB, depth, camera and true state (ASCII) of a frame saved by :class:`FrameRecorder`."""
+    with np.load(path) as frame:
+        rgb, depth = frame["rgb"], frame["depth"]
+        fovy = float(frame["fovy"]) if "fovy" in frame else WorldParams().camera_fovy
+        truth = str(frame["true"]) if "true" in frame else ""
+        return rgb, depth, Camera(frame["camera"], fovy, rgb.shape[1], rgb.shape[0]), truth
 
 
 def chord_walk(curve: np.ndarray, count: int, edge: float | np.ndarray, arcs: bool = False):

@@ -1,0 +1,122 @@
+"""The eye on frames recorded during manipulation: ravels of library knots, every camera look
+saved with the simulator's true state, then every frame read again and scored.
+
+    MUJOCO_GL=egl python benchmarks/eye_frames.py record /tmp/eye_frames --knots figure-eight,overhand-right \
+        --seeds 0,1
+    MUJOCO_GL=egl python benchmarks/eye_frames.py score /tmp/eye_frames
+
+``record`` runs ``knotasp.runners.demos.simulate("ravel", knot, fix_left=True, seed)`` on the
+trial rope of each seed (``benchmarks/trials.py``), one run at a time, and saves its looks as
+``DIR/<knot>-s<seed>-<n>.npz`` (``knotasp.sim.world.recording``) with the run's report as
+``DIR/<knot>-s<seed>.json``.  ``score`` reads each frame with the plain eye (``perceive``) and
+with the candidate reader (``knotasp.sim.hypotheses.read_with_candidates``), whose candidates
+are what a runner knows: the eye's last clear reading in the same run and its one-step
+neighbours (:func:`knotasp.sim.hypotheses.neighbours`).  A reading is right if it is the true
+state relabelled, unsure if it gives no state, and WRONG otherwise (must stay 0).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from knotasp.sim.world import load_frame, recording  # noqa: E402
+
+from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.notation import State, parse_state  # noqa: E402
+
+KNOTS = "overhand,overhand-right,figure-eight,fig1,double-overhand"
+
+
+def record(directory: Path, knots: list[str], seeds: list[int]) -> None:
+    from knotasp.runners.demos import simulate
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from trials import trial_params
+
+    for knot in knots:
+        for seed in seeds:
+            run = f"{knot}-s{seed}"
+            start = time.perf_counter()
+            with recording(directory, prefix=f"{run}-") as recorder:
+                report = simulate("ravel", resolve_state(knot), fix_left=True, seed=seed, params=trial_params(seed))
+            (directory / f"{run}.json").write_text(json.dumps(report, indent=1))
+            print(
+                f"{run}: {recorder.count} frames, success={report['success']} true_final={report['true_final']} "
+                f"({time.perf_counter() - start:.0f} s) {report['message'][:100]}",
+                flush=True,
+            )
+
+
+def verdict(read: State | None, truth: State) -> str:
+    if read is None:
+        return "unsure"
+    return "right" if read.relabelled() == truth.relabelled() else "WRONG"
+
+
+def score(directory: Path, show: bool) -> None:
+    from knotasp.sim.eye import perceive
+    from knotasp.sim.hypotheses import neighbours, read_with_candidates
+
+    tallies = {"plain": Counter(), "candidates": Counter()}
+    reasons: Counter = Counter()
+    runs: dict[str, list[Path]] = {}
+    for path in sorted(directory.glob("*-s*-*.npz")):
+        runs.setdefault(path.name.rsplit("-", 1)[0], []).append(path)
+    seconds = []
+    for paths in runs.values():
+        known: State | None = None  # the eye's last clear reading in the run: the runner's current state
+        for path in paths:
+            rgb, depth, camera, true = load_frame(path)
+            truth = parse_state(true)
+            start = time.perf_counter()
+            plain = perceive(rgb, depth, camera)
+            seconds.append(time.perf_counter() - start)
+            candidates = [known, *neighbours(known)] if known is not None else []
+            hyp = read_with_candidates(rgb, depth, camera, candidates) if candidates else plain
+            for name, read in (("plain", plain), ("candidates", hyp)):
+                tallies[name][verdict(read.state, truth)] += 1
+            if plain.state is None:
+                reasons[plain.unsure.kind if plain.unsure else "?"] += 1
+            if plain.state is not None:
+                known = plain.state
+            elif hyp.state is not None:
+                known = hyp.state
+            if show and (plain.state is None or verdict(hyp.state, truth) != "right"):
+                print(
+                    f"{path.name}: true {truth.ascii()} | plain {verdict(plain.state, truth)} "
+                    f"{plain.unsure} | candidates {verdict(hyp.state, truth)} {hyp.unsure}"
+                )
+    frames = sum(tallies["plain"].values())
+    print(f"{len(runs)} runs, {frames} frames, {1000 * sum(seconds) / max(len(seconds), 1):.0f} ms per plain reading")
+    for name, tally in tallies.items():
+        print(
+            f"{name:>10}: right {tally['right']}/{frames} ({100 * tally['right'] / max(frames, 1):.1f}%), "
+            f"unsure {tally['unsure']} ({100 * tally['unsure'] / max(frames, 1):.1f}%), WRONG {tally['WRONG']}"
+        )
+    print("plain eye unsure, by kind:", dict(reasons.most_common()))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("mode", choices=("record", "score"))
+    parser.add_argument("directory", type=Path)
+    parser.add_argument("--knots", default=KNOTS, help="comma-separated library knots to ravel")
+    parser.add_argument("--seeds", default="0,1", help="comma-separated seeds (develop below 1000)")
+    parser.add_argument("--show", action="store_true", help="print every frame the plain eye is unsure of")
+    args = parser.parse_args()
+    if args.mode == "record":
+        record(args.directory, args.knots.split(","), [int(s) for s in args.seeds.split(",")])
+    else:
+        score(args.directory, args.show)
+
+
+if __name__ == "__main__":
+    main()
