@@ -4,6 +4,7 @@ saved with the simulator's true state, then every frame read again and scored.
     MUJOCO_GL=egl python benchmarks/eye_frames.py record /tmp/eye_frames --knots figure-eight,overhand-right \
         --seeds 0,1
     MUJOCO_GL=egl python benchmarks/eye_frames.py score /tmp/eye_frames
+    MUJOCO_GL=egl python benchmarks/eye_frames.py keep /tmp/eye_frames --frames overhand-s0-0011.npz --to tests/data
 
 ``record`` runs ``knotasp.runners.demos.simulate("ravel", knot, fix_left=True, seed)`` on the
 trial rope of each seed (``benchmarks/trials.py``), one run at a time, and saves its looks as
@@ -24,6 +25,8 @@ import sys
 import time
 from collections import Counter
 from pathlib import Path
+
+import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -104,16 +107,40 @@ def score(directory: Path, show: bool) -> None:
     print("plain eye unsure, by kind:", dict(reasons.most_common()))
 
 
+def keep(directory: Path, names: list[str], target: Path) -> None:
+    """Copy recorded frames to ``target`` (test data), each with ``previous``: the plain eye's
+    last clear reading before it in its run (the state a runner would have)."""
+    from knotasp.sim.eye import perceive
+
+    for name in names:
+        run, index = name.removesuffix(".npz").rsplit("-", 1)
+        previous = None
+        for path in sorted(directory.glob(f"{run}-*.npz")):
+            if path.name.removesuffix(".npz").rsplit("-", 1)[1] >= index:
+                break
+            seen = perceive(*load_frame(path)[:3])
+            previous = seen.state if seen.state is not None else previous
+        with np.load(directory / name) as frame:
+            fields = {k: frame[k] for k in frame.files}
+        fields["previous"] = previous.ascii() if previous is not None else ""
+        np.savez_compressed(target / name, **fields)
+        print(f"{target / name}: true {fields['true']}, previous {fields['previous']}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("mode", choices=("record", "score"))
+    parser.add_argument("mode", choices=("record", "score", "keep"))
     parser.add_argument("directory", type=Path)
     parser.add_argument("--knots", default=KNOTS, help="comma-separated library knots to ravel")
     parser.add_argument("--seeds", default="0,1", help="comma-separated seeds (develop below 1000)")
     parser.add_argument("--show", action="store_true", help="print every frame the plain eye is unsure of")
+    parser.add_argument("--frames", default="", help="keep: comma-separated frame files to copy")
+    parser.add_argument("--to", type=Path, default=Path("tests/data"), help="keep: where to copy them")
     args = parser.parse_args()
     if args.mode == "record":
         record(args.directory, args.knots.split(","), [int(s) for s in args.seeds.split(",")])
+    elif args.mode == "keep":
+        keep(args.directory, args.frames.split(","), args.to)
     else:
         score(args.directory, args.show)
 

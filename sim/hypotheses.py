@@ -29,7 +29,7 @@ from knotasp.solver import Setting, successors
 MAX_TEES = 3  # three-branch junctions read both ways at once (at most 4**3 walks)
 STRAIGHT_THROUGH = -0.5  # cosine: the two branches of a T's strand run on through it (120 degrees or more)
 # What the plain eye is unsure of where a T junction may be read both ways.
-READ_BOTH_WAYS = (eye.THREE_BRANCH, eye.LOOSE_ENDS, eye.UNCOVERED)
+READ_BOTH_WAYS = (eye.THREE_BRANCH, eye.LOOSE_ENDS, eye.UNCOVERED, eye.SHALLOW, eye.TOUCHING)
 NEIGHBOUR_OPS = ("UO_I", "UO_II", "UO_IV", "AO_III")  # one-step neighbours of a candidate: any uncrossing move
 
 
@@ -98,14 +98,52 @@ def _cross(
     return eye.SkeletonGraph(graph.junctions, strands), forced
 
 
+def _alongside(graph: eye.SkeletonGraph, view: eye.View) -> list[int]:
+    """Strands between two different three-branch junctions: where two strands run side by
+    side, touching, the skeleton merges them into one between two Y junctions."""
+    degree = {j: len(graph.ports(j)) for j in range(len(graph.junctions))}
+    return [
+        k
+        for k, st in enumerate(graph.strands)
+        if None not in st.ends and st.ends[0] != st.ends[1] and degree[st.ends[0]] == degree[st.ends[1]] == 3
+    ]
+
+
+def _merge(graph: eye.SkeletonGraph, strand: int, view: eye.View) -> eye.SkeletonGraph:
+    """The graph with the two Y junctions at the ends of ``strand`` made one junction of four
+    branches (two strands side by side), centred where the merged rope is highest, so that
+    a crossing hidden along it is measured (:func:`knotasp.sim.eye.only_touching`)."""
+    path = graph.strands[strand].path
+    a, b = graph.strands[strand].ends
+    top = path[int(np.argmax(view.height(path)))].astype(float)
+    junctions = list(graph.junctions)
+    junctions[a] = eye.Junction(top, junctions[a].region | junctions[b].region)
+    strands = [
+        eye.Strand(st.path, tuple(a if e == b else e for e in st.ends))
+        for k, st in enumerate(graph.strands)
+        if k != strand
+    ]
+    return eye.SkeletonGraph(junctions, strands)
+
+
 def _stories(seen: eye.RopeGraph) -> Iterator[tuple[tuple[Story, ...], eye.SkeletonGraph, dict[int, eye.Pairing]]]:
     """Every way of reading the T junctions (touch first, then cross on the graph left), with
     the graph and the forced pairings each gives; raises :class:`eye.Ambiguous` if too many."""
     graph, view = seen.graph, seen.view
+    for merges in itertools.product(*([False, True] for _ in _alongside(graph, view)[:MAX_TEES])):
+        merged = graph
+        for k in sorted((k for k, m in zip(_alongside(graph, view), merges) if m), reverse=True):
+            merged = _merge(merged, k, view)
+        yield from _tee_stories(merged, view)
+
+
+def _tee_stories(
+    graph: eye.SkeletonGraph, view: eye.View
+) -> Iterator[tuple[tuple[Story, ...], eye.SkeletonGraph, dict[int, eye.Pairing]]]:
+    """Every way of reading the T junctions of ``graph`` (none if there are too many)."""
     found = tees(graph)
     if len(found) > MAX_TEES:
-        where = view.table_xy(graph.junctions[found[0]].centre)
-        raise eye.Ambiguous(eye.THREE_BRANCH, f"{len(found)} three-branch junctions, too many to read both ways", where)
+        return
     options = [[Story(j, s, False) for s in stems(graph, j, view)] + [None] for j in found]
     for touching in itertools.product(*options):
         touches = [story for story in touching if story is not None]
@@ -143,15 +181,12 @@ def readings(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Readings:
     if first.kind not in READ_BOTH_WAYS:
         return Readings((), (), first)
     traces, told = [], []
-    try:
-        for stories, graph, forced in _stories(seen):
-            try:
-                traces.append(eye.walk_rope(seen.view, graph, seen.clamp, forced))
-                told.append(stories)
-            except eye.Ambiguous:
-                continue
-    except eye.Ambiguous as why:
-        return Readings((), (), why.unsure)
+    for stories, graph, forced in _stories(seen):
+        try:
+            traces.append(eye.walk_rope(seen.view, graph, seen.clamp, forced))
+            told.append(stories)
+        except eye.Ambiguous:
+            continue
     return Readings(tuple(traces), tuple(told), first)
 
 

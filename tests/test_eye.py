@@ -1,0 +1,111 @@
+"""The eye on camera frames recorded while the hand ravelled library knots
+(``benchmarks/eye_frames.py``): views the plain eye cannot read, read by checking the states
+a runner expects, and a view no image can decide, which stays unsure."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+pytest.importorskip("mujoco")
+pytest.importorskip("cv2")
+
+from knotasp.sim import eye  # noqa: E402
+from knotasp.sim.hypotheses import neighbours, read_with_candidates, readings  # noqa: E402
+from knotasp.sim.truth import true_state  # noqa: E402
+from knotasp.sim.world import RopeWorld, WorldParams, load_frame, recording  # noqa: E402
+
+from knotasp.drawing import draw_curve  # noqa: E402
+from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.notation import State, parse_state  # noqa: E402
+
+pytestmark = pytest.mark.sim
+
+DATA = Path(__file__).parent / "data"
+
+
+def frame(name: str) -> tuple[np.ndarray, np.ndarray, eye.Camera, State, State]:
+    """A recorded frame: images, camera, true state and the state the runner knew before it."""
+    rgb, depth, camera, true = load_frame(DATA / name)
+    with np.load(DATA / name) as saved:
+        previous = parse_state(str(saved["previous"]))
+    return rgb, depth, camera, parse_state(true), previous
+
+
+def expected(previous: State) -> list[State]:
+    """What a runner expects after a move from ``previous``: it, or one move on."""
+    return [previous, *neighbours(previous)]
+
+
+# A rope end that the last move left lying against a strand (a T in the skeleton: three
+# branches) in a figure-eight, a right overhand and the kink that ends an overhand ravel.
+# The plain eye is unsure of each; one story of the T gives a state the runner expects.
+HARD = ["figure-eight-s1-0030.npz", "overhand-right-s0-0008.npz", "overhand-s1-0014.npz"]
+
+
+@pytest.mark.parametrize("name", HARD)
+def test_a_rope_end_against_a_strand_is_read_by_checking_the_expected_states(name: str) -> None:
+    rgb, depth, camera, truth, previous = frame(name)
+    seen = read_with_candidates(rgb, depth, camera, expected(previous))
+    assert seen.state is not None, seen.ambiguous
+    assert seen.state.relabelled() == truth.relabelled()
+
+
+def test_a_tip_just_under_a_strand_cannot_be_decided_and_stays_unsure() -> None:
+    # The right end's tip is tucked under a strand (the strand lifted 3 mm over it). Whether
+    # its last vertex is past the strand's centre line (a crossing: the true state) or short
+    # of it (no crossing) is hidden under the strand: both stories explain the image, both
+    # states are expected, and the eye says so rather than guess.
+    rgb, depth, camera, truth, previous = frame("overhand-right-s0-0007.npz")
+    found = readings(rgb, depth, camera)
+    assert truth.relabelled() in found.states and len(found.states) == 2
+    seen = read_with_candidates(rgb, depth, camera, expected(previous))
+    assert seen.state is None
+    assert seen.unsure.kind == eye.THREE_BRANCH
+    assert np.hypot(*(np.array(seen.unsure.where) - (-0.042, 0.018))) < 0.01
+    # With only one of the two stories expected, that one is taken.
+    alone = read_with_candidates(rgb, depth, camera, [previous])
+    assert alone.state is not None and alone.state.relabelled() == truth.relabelled()
+
+
+def test_the_eye_says_what_and_where_it_is_unsure_of() -> None:
+    rgb, depth, camera, _, _ = frame("overhand-s1-0014.npz")
+    seen = eye.perceive(rgb, depth, camera)
+    assert seen.unsure is not None and seen.unsure.kind == eye.THREE_BRANCH
+    x, y = seen.unsure.where
+    assert "near (" in seen.ambiguous[0] and f"{x:.3f}" in seen.ambiguous[0]
+
+
+def test_the_world_records_every_look_with_its_true_state(tmp_path: Path) -> None:
+    world = RopeWorld()
+    world.lay(draw_curve(resolve_state("overhand")))
+    with recording(tmp_path, prefix="look-") as recorder:
+        rgb, depth = world.render()
+    world.render()  # not recorded: the block has ended
+    assert recorder.count == 1 and [p.name for p in tmp_path.iterdir()] == ["look-0000.npz"]
+    saved_rgb, saved_depth, camera, true = load_frame(tmp_path / "look-0000.npz")
+    assert np.array_equal(saved_rgb, rgb) and np.array_equal(saved_depth, depth)
+    assert np.allclose(camera.position, world.camera.position)
+    assert parse_state(true) == true_state(world.vertices())
+    world.close()
+
+
+def test_camera_noise_is_seeded_and_of_the_size_asked() -> None:
+    params = WorldParams(pixel_noise=2.0, depth_noise=0.001, noise_seed=7)
+    images = []
+    for _ in range(2):
+        world = RopeWorld(params)
+        images.append(world.render())
+        world.close()
+    (rgb, depth), (rgb_again, depth_again) = images
+    assert np.array_equal(rgb, rgb_again) and np.array_equal(depth, depth_again)
+    clean = RopeWorld()
+    _, depth_clean = clean.render()
+    clean.close()
+    table = slice(0, 100)  # a corner of the view with no rope in it
+    assert np.std(depth[table, table] - depth_clean[table, table]) == pytest.approx(0.001, rel=0.05)
