@@ -306,7 +306,7 @@ def ports_around(graph: SkeletonGraph, junction: int, reach: float) -> tuple[lis
 
 
 def touch_pairings(
-    graph: SkeletonGraph, junction: int, reach: float, kiss: bool = False
+    graph: SkeletonGraph, junction: int, reach: float, kiss: bool = False, either: bool = False
 ) -> list[dict[tuple[int, int], tuple[int, int]]]:
     """The ways the four ports of a junction where no strand lies on another can pair up.
 
@@ -315,7 +315,9 @@ def touch_pairings(
     have parted. One pairing if it is clear-cut and bends less than 60 degrees per strand;
     none if the junction looks like an X (a crossing pressed flat: read as a crossing, which
     the depth check refuses), unless ``kiss``: two bends touching at their apexes, )(, look
-    like an X too; else both, and the trace decides (:func:`trace_rope`)."""
+    like an X too; else both, and the trace decides (:func:`trace_rope`). With ``either``, an
+    X-looking junction pairs both ways too (the candidate reader's stories, which the expected
+    states decide)."""
     (a, b, c, d), dirs = ports_around(graph, junction, reach)
 
     def bend(pairs: tuple[tuple[tuple[int, int], tuple[int, int]], ...]) -> float:
@@ -327,7 +329,7 @@ def touch_pairings(
     crossing = bend(((a, c), (b, d)))
     if (straight <= -1.0 or kiss) and bend(other) - straight >= PAIR_MARGIN:
         options = [best]  # (the bends of a kiss are sharp: only the straighter one is asked for)
-    elif crossing <= -1.0 and straight - crossing >= PAIR_MARGIN and not kiss:
+    elif crossing <= -1.0 and straight - crossing >= PAIR_MARGIN and not kiss and not either:
         options = []
     else:
         options = [best, other]
@@ -746,8 +748,18 @@ def walk_rope(view: View, graph: SkeletonGraph, clamp: np.ndarray, forced: dict[
     return Trace(view, graph, start, passages, state, crossings)
 
 
+def every_walk(view: View, graph: SkeletonGraph, clamp: np.ndarray, forced: dict[int, Pairing]) -> list[Trace]:
+    """Every walk from E_l that covers the rope and can be read, strands that touch followed
+    every way round (:func:`touch_pairings` with ``either``); raises :class:`Ambiguous` if none."""
+    start = left_end(graph, clamp, view.width, view)
+    walks, errors = _walks(view, graph, start, *_pairings(view, graph, False, forced, either=True))
+    if not walks:
+        raise next((error for error in errors if not isinstance(error, Uncovered)), errors[0])
+    return [Trace(view, graph, start, passages, state, crossings) for passages, (state, crossings) in walks]
+
+
 def _pairings(
-    view: View, graph: SkeletonGraph, kiss: bool, forced: dict[int, Pairing]
+    view: View, graph: SkeletonGraph, kiss: bool, forced: dict[int, Pairing], either: bool = False
 ) -> tuple[dict[int, list[dict]], frozenset[int]]:
     """How the ports of every junction may pair up, and which junctions are touches."""
     width = view.width
@@ -759,7 +771,7 @@ def _pairings(
             continue
         ports = graph.ports(j)
         flat = len(ports) == 4 and only_touching(view, graph, j)
-        touch = touch_pairings(graph, j, 1.5 * width, kiss) if flat else []
+        touch = touch_pairings(graph, j, 1.5 * width, kiss, either) if flat else []
         if touch:
             choices[j] = touch
             touches.add(j)
@@ -783,6 +795,22 @@ def _follow(
     """The walk from E_l and its reading; where touching strands pair up two ways, every
     combination is walked and kept only if it covers the rope and can be read: all that
     remain must give one state."""
+    walks, errors = _walks(view, graph, start, choices, touches)
+    open_ = [j for j, options in choices.items() if len(options) > 1]
+    if not walks:  # a walk refused for what it read outweighs one that left rope out
+        raise next((error for error in errors if not isinstance(error, Uncovered)), errors[0])
+    if len({reading[0] for _, reading in walks}) > 1:
+        places = ", ".join(view.where(graph.junctions[j].centre) for j in open_)
+        where = view.table_xy(graph.junctions[open_[0]].centre)
+        raise Ambiguous(TOUCHING, f"strands touching {places} can be followed in ways that read differently", where)
+    return walks[0]
+
+
+def _walks(
+    view: View, graph: SkeletonGraph, start: int, choices: dict[int, list[dict]], touches: frozenset[int]
+) -> tuple[list, list[Ambiguous]]:
+    """Every combination of the junctions' pairings walked from E_l: the walks that cover the
+    rope and can be read, with their readings, and why the others cannot."""
     open_ = [j for j, options in choices.items() if len(options) > 1]
     if len(open_) > MAX_OPEN_TOUCHES:
         where = view.table_xy(graph.junctions[open_[0]].centre)
@@ -797,13 +825,7 @@ def _follow(
             walks.append((passages, read_state(view, graph, passages)))
         except Ambiguous as error:
             errors.append(error)
-    if not walks:  # a walk refused for what it read outweighs one that left rope out
-        raise next((error for error in errors if not isinstance(error, Uncovered)), errors[0])
-    if len({reading[0] for _, reading in walks}) > 1:
-        places = ", ".join(view.where(graph.junctions[j].centre) for j in open_)
-        where = view.table_xy(graph.junctions[open_[0]].centre)
-        raise Ambiguous(TOUCHING, f"strands touching {places} can be followed in ways that read differently", where)
-    return walks[0]
+    return walks, errors
 
 
 def perceive(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Perception:

@@ -183,10 +183,11 @@ def readings(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Readings:
     traces, told = [], []
     for stories, graph, forced in _stories(seen):
         try:
-            traces.append(eye.walk_rope(seen.view, graph, seen.clamp, forced))
-            told.append(stories)
+            walks = eye.every_walk(seen.view, graph, seen.clamp, forced)
         except eye.Ambiguous:
             continue
+        traces += walks
+        told += [stories] * len(walks)
     return Readings(tuple(traces), tuple(told), first)
 
 
