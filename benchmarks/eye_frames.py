@@ -66,9 +66,9 @@ def verdict(read: State | None, truth: State) -> str:
 
 def score(directory: Path, show: bool) -> None:
     from knotasp.sim.eye import perceive
-    from knotasp.sim.hypotheses import neighbours, read_with_candidates
+    from knotasp.sim.hypotheses import neighbours, read_with_candidates, readings
 
-    tallies = {"plain": Counter(), "candidates": Counter()}
+    tallies = {"plain": Counter(), "candidates": Counter(), "one story": Counter()}
     reasons: Counter = Counter()
     runs: dict[str, list[Path]] = {}
     for path in sorted(directory.glob("*-s*-*.npz")):
@@ -84,8 +84,10 @@ def score(directory: Path, show: bool) -> None:
             seconds.append(time.perf_counter() - start)
             candidates = [known, *neighbours(known)] if known is not None else []
             hyp = read_with_candidates(rgb, depth, camera, candidates) if candidates else plain
-            for name, read in (("plain", plain), ("candidates", hyp)):
-                tallies[name][verdict(read.state, truth)] += 1
+            stories = readings(rgb, depth, camera).states
+            alone = next(iter(stories)) if len(stories) == 1 else None
+            for name, read in (("plain", plain.state), ("candidates", hyp.state), ("one story", alone)):
+                tallies[name][verdict(read, truth)] += 1
             if plain.state is None:
                 reasons[plain.unsure.kind if plain.unsure else "?"] += 1
             if plain.state is not None:
