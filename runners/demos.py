@@ -14,7 +14,7 @@ from __future__ import annotations
 import subprocess
 import time
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -31,6 +31,34 @@ from knotasp.solver import Plan, Setting
 
 STRAIGHT = parse_state("E_l-E_r")
 NOISE = 0.004  # m, amplitude of the seeded smooth shape noise of the laid start
+
+
+@dataclass(frozen=True)
+class StartVariation:
+    """How a seed varies the start it lays, the crossing state kept (each drawn uniformly up to
+    its bound): the drawing bent along its normals, turned about its centre and moved."""
+
+    bend: float = NOISE  # m, amplitude of the smooth bend (loops grow and shrink with it)
+    turn: float = 0.0  # rad, largest turn of the whole drawing
+    shift: float = 0.0  # m, largest move of the drawing along each table axis
+    margin: float = 0.03  # m the drawing keeps from the edges of the camera's view
+
+
+def placed(drawing: Drawing, seed: int, start: StartVariation, params: WorldParams) -> Drawing:
+    """``drawing`` bent (:func:`noisy`), turned and moved as the seed draws within ``start``; the
+    turn and move are halved until the rope lies inside the view, ``start.margin`` from its edges."""
+    rng = np.random.default_rng(20_000 + seed)
+    bent = noisy(drawing, seed, start.bend)
+    angle, move = rng.uniform(-1, 1) * start.turn, rng.uniform(-1, 1, 2) * start.shift
+    half = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2) - start.margin
+    centre = bent.points.mean(axis=0)
+    for _ in range(6):
+        c, s = np.cos(angle), np.sin(angle)
+        points = (bent.points - centre) @ np.array([[c, s], [-s, c]]) + centre + move
+        if np.abs(points).max() <= half:
+            return replace(bent, points=points)
+        angle, move = angle / 2, move / 2
+    return bent
 
 
 def noisy(drawing: Drawing, seed: int, amplitude: float = NOISE) -> Drawing:
@@ -137,6 +165,7 @@ def simulate(
     ops: tuple[str, ...] = ("UO_IV",),
     fix_right: bool = False,
     max_wall: float | None = None,
+    variation: StartVariation = StartVariation(),
 ) -> dict:
     """Run a demo in the simulator and return the JSON report of ``knotasp simulate``.
 
@@ -145,8 +174,9 @@ def simulate(
     E_l is always clamped (the eye finds E_l by the clamp), so the planner is asked for plans
     that leave it, and ``fix_left`` only matters for which plans the ravel planner may return;
     ``fix_right`` keeps the planner from moving E_r (it is not clamped in the world).  ``ops``
-    are the operations the planner may use.  Stopped by Ctrl-C, SIGTERM or after ``max_wall``
-    seconds, the run still reports (and films) what it did so far, with ``stopped`` saying why.
+    are the operations the planner may use; ``variation`` how ``seed`` varies the laid start.
+    Stopped by Ctrl-C, SIGTERM or after ``max_wall`` seconds, the run still reports (and films)
+    what it did so far, with ``stopped`` saying why.
     """
     from knotasp.planner import Problem, solve
 
@@ -156,7 +186,7 @@ def simulate(
     start, goal, setting, identity = setup(mode, state, fixed, ops)
     world = ArmWorld(params)
     drawing = straight_rope(params) if mode == "tie" else draw_curve(start, length=params.length, radius=params.radius)
-    world.lay(noisy(drawing, seed), settle=1.0)
+    world.lay(placed(drawing, seed, variation, params), settle=1.0)
     # Re-planning starts from a perceived state, whose labels are only the order of appearance.
     dividing = dividing_points(goal, params) if mode == "tie" else None
     runner = Runner(world, setting, goal, "relabel" if mode == "tie" else identity, runner_params or PARAMS,

@@ -23,6 +23,7 @@ from knotasp.runners.params import PARAMS, RunnerParams
 from knotasp.runners.rig import ArmWorld
 from knotasp.runners.technique import Attempt, Context, StepFailed, Technique
 from knotasp.runners.techniques import technique_for
+from knotasp.sim.hypotheses import neighbours
 
 from knotasp.notation import State
 from knotasp.operations import Step
@@ -78,6 +79,7 @@ class Runner:
     between_steps: Callable[[ArmWorld, int], None] | None = None  # tests: an unexpected event
     dividing: dict[tuple[int, str], float] | None = None  # tying: D_i^u, D_i^l as fractions of the rope
     frames: list[Frame] = field(default_factory=list)
+    candidates: tuple[State, ...] = ()  # the states a view may show now (see expect)
 
     def __post_init__(self) -> None:
         self.context = Context(self.params, self.goal, self.world.camera, self.say, self.dividing)
@@ -94,7 +96,7 @@ class Runner:
         rope settle longer and look again; the last unclear view (``state`` None) after ``attempts``."""
         p = self.params
         for attempt in range(p.looks if attempts is None else attempts):
-            obs, rgb = self.world.look(settle=p.settle + p.settle_more * attempt)
+            obs, rgb = self.world.look(settle=p.settle + p.settle_more * attempt, candidates=self.candidates)
             seen = obs.state.ascii() if obs.state is not None else "unclear: " + "; ".join(obs.ambiguous)
             self.frames.append((rgb, f"{caption} | seen {seen}"))
             if obs.state is not None:
@@ -103,6 +105,11 @@ class Runner:
                 record.retries += 1
             self.say(f"eye unsure ({seen}); settling")
         return obs
+
+    def expect(self, *states: State) -> None:
+        """The eye decides views it is unsure of only between ``states`` and the states one
+        uncrossing move from them: what the rope can have become since the last clear view."""
+        self.candidates = tuple(dict.fromkeys(x for s in states for x in (s, *neighbours(s))))
 
     def clear_look(self, caption: str) -> Observation:
         obs = self.look(caption, attempts=self.params.max_retries)
@@ -200,6 +207,7 @@ class Runner:
         """Execute ``plan``, re-planning when surprised; ``self.result`` is the record so far
         (a run stopped from outside still has it)."""
         result = self.result = RunResult(False, None)
+        self.expect(plan.states[0])
         obs = self.clear_look("start")
         k, relooks = 0, 0
         while True:
@@ -232,6 +240,7 @@ class Runner:
             step = plan.steps[k]
             caption = f"step {len(result.steps) + 1}: {step}"
             self.say(f"{caption} on {obs.state.ascii()}")
+            self.expect(obs.state, plan.states[k + 1])
             try:
                 record, obs = self.execute_step(step, plan.states[k], obs, caption, plan.states[k + 1])
             except StepFailed as why:
@@ -243,4 +252,5 @@ class Runner:
             k += 1
             if self.between_steps is not None:
                 self.between_steps(self.world, len(result.steps))
+                self.expect(obs.state)
                 obs = self.clear_look("after an outside event")

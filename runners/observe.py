@@ -13,11 +13,12 @@ given to it as an extra step that frees a rope end touching a strand.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from knotasp.sim import eye
+from knotasp.sim import eye, hypotheses
 from knotasp.sim.world import Camera
 from skimage.morphology import skeletonize
 
@@ -113,9 +114,10 @@ def _skeleton(rope: np.ndarray, view: eye.View) -> np.ndarray:
     return np.column_stack([xy, view.height(pixels)])
 
 
-def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
-    """The eye's reading; where it is unsure, the reading with a rope end that touches a
-    strand freed first (``touching``)."""
+def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequence[State] = ()) -> Observation:
+    """The eye's reading; where it is unsure, the one reading of its three-branch junctions
+    whose state is among the ``candidates`` the runner expects (``knotasp.sim.hypotheses``), or
+    else the reading with a rope end that touches a strand freed first (``touching``)."""
     view = eye.View(depth, camera, 1.0)  # for heights only: the width is the trace's business
     rope = eye.colour_mask(rgb, eye.ROPE_HSV)
     skeleton = _skeleton(rope, view)
@@ -125,11 +127,15 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Observation:
     try:
         traced = eye.trace_rope(rgb, depth, camera)
     except eye.Ambiguous as why:
-        ambiguous, touching = (str(why),), True
-        try:
-            traced = eye.trace_rope(rgb, depth, camera, _untouch)
-        except eye.Ambiguous:
-            return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
+        fit = hypotheses.only_fit(hypotheses.readings(rgb, depth, camera), candidates) if candidates else None
+        if fit is not None:
+            traced = fit
+        else:
+            ambiguous, touching = (str(why),), True
+            try:
+                traced = eye.trace_rope(rgb, depth, camera, _untouch)
+            except eye.Ambiguous:
+                return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
     line, heights, marks = _polyline(traced)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
     arc = arc_length(line)

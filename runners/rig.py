@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import mujoco
 import numpy as np
 from knotasp.runners.observe import Observation, observe
@@ -9,6 +11,7 @@ from knotasp.sim.arm import GRIP, ArmController, ArmParams, Hand, arm_xml
 from knotasp.sim.world import ROPE, RopeWorld, WorldParams
 
 from knotasp.drawing import Drawing
+from knotasp.notation import State
 
 SAFE = 0.06  # m above the rope for moves between grasps
 
@@ -46,12 +49,13 @@ class ArmWorld(RopeWorld):
     def park(self) -> None:
         self.controller.move_joints(self.arm_params.park, joint_speed=1.5)
 
-    def look(self, settle: float = 0.6) -> tuple[Observation, np.ndarray]:
-        """Park the arm (it hides the rope), let the rope come to rest, take a picture."""
+    def look(self, settle: float = 0.6, candidates: Sequence[State] = ()) -> tuple[Observation, np.ndarray]:
+        """Park the arm (it hides the rope), let the rope come to rest, take a picture and read
+        it (``candidates``: the states the runner expects, see :func:`observe`)."""
         self.park()
         self.controller.hold(settle)
         rgb, depth = self.render()
-        return observe(rgb, depth, self.camera), rgb
+        return observe(rgb, depth, self.camera, candidates), rgb
 
     def grip_position(self) -> np.ndarray:
         return self.data.site(GRIP).xpos.copy()

@@ -1,9 +1,10 @@
 """Success-rate trials of the simulated demos: one randomised rope per seed, run on an engine.
 
 Each trial draws the rope's stiffness (Young's modulus x0.7..1.4), its friction on itself
-(0.7..1.1) and on the table (0.7..1.1), and its length (0.76..0.84 m) from its seed, and the
-seed also bends the laid start (``runners.demos.noisy``). Success is judged on the TRUE final
-state (simulator vertices). Seeds below 1000 are for development; 1000-1019 is held out.
+(0.7..1.1) and on the table (0.7..1.1), and its length (0.76..0.84 m) from its seed; the seed
+also bends, turns and moves the laid start (``TRIAL_START``, ``runners.demos.placed``) and seeds
+the camera's pixel and depth noise. Success is judged on the TRUE final state (simulator vertices).
+Seeds below 1000 are for development; 1000-1019 is held out.
 
 Engines: ``local`` runs trials in processes on this machine; ``ray`` runs each trial as a Ray
 task (``ray.init(address=...)``), so a cluster runs the same trials with nothing else changed.
@@ -21,6 +22,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 
 import numpy as np
+from knotasp.runners.demos import StartVariation
 from knotasp.runners.interrupt import ignore_interrupts
 from knotasp.sim.world import WorldParams
 
@@ -45,8 +47,16 @@ class TrialSpec:
         return os.path.join(self.video_dir, name) if self.video_dir else None
 
 
+# A user's rope lies anyhow: each seed bends the start by up to 12 mm, turns it by up to 15 degrees
+# and moves it by up to 3 cm each way (the crossing state kept; runners.demos.placed).
+TRIAL_START = StartVariation(bend=0.012, turn=math.radians(15.0), shift=0.03)
+PIXEL_NOISE = 2.0  # 8-bit levels, standard deviation of the camera's pixel noise
+DEPTH_NOISE = 0.001  # m, standard deviation of the depth camera's noise
+
+
 def trial_params(seed: int) -> WorldParams:
-    """The rope of a seed: stiffness, friction and length drawn about the defaults."""
+    """The rope and camera of a seed: stiffness, friction and length drawn about the defaults;
+    pixel and depth noise seeded by the seed."""
     rng = np.random.default_rng(10_000 + seed)
     base = WorldParams()
     return replace(
@@ -55,6 +65,9 @@ def trial_params(seed: int) -> WorldParams:
         friction=float(rng.uniform(0.7, 1.1)),
         table_friction=float(rng.uniform(0.7, 1.1)),
         length=float(rng.uniform(0.76, 0.84)),
+        pixel_noise=PIXEL_NOISE,
+        depth_noise=DEPTH_NOISE,
+        noise_seed=seed,
     )
 
 
@@ -103,6 +116,7 @@ def run_trial(spec: TrialSpec) -> dict:
             params=trial_params(spec.seed),
             video=spec.video,
             max_wall=spec.max_wall,
+            variation=TRIAL_START,
         )
     except Exception as error:  # noqa: BLE001 - any crash of the world or the runner fails this trial only
         return failed(spec, f"{type(error).__name__}: {error}")

@@ -191,20 +191,24 @@ def readings(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Readings:
     return Readings(tuple(traces), tuple(told), first)
 
 
+def only_fit(found: Readings, candidates: Sequence[State]) -> eye.Trace | None:
+    """The reading of ``found`` whose state is one of ``candidates``, if exactly one state is."""
+    wanted = {c.relabelled() for c in candidates}
+    fits = [t for t in found.traces if t.state.relabelled() in wanted]
+    return fits[0] if len({t.state.relabelled() for t in fits}) == 1 else None
+
+
 def read_with_candidates(
     rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequence[State]
 ) -> eye.Perception:
     """The crossing state of the view if the plain eye reads it, or if exactly one of
     ``candidates`` explains it (:func:`readings`); else no state, with what is unclear."""
     found = readings(rgb, depth, camera)
-    if found.unsure is None:
-        trace = found.traces[0]
+    trace = found.traces[0] if found.unsure is None else only_fit(found, candidates)
+    if trace is not None:
         return eye.Perception(trace.state, [], trace.crossings)
     wanted = {c.relabelled() for c in candidates}
-    fits = [t for t in found.traces if t.state.relabelled() in wanted]
-    if len({t.state.relabelled() for t in fits}) == 1:
-        return eye.Perception(fits[0].state, [], fits[0].crossings)
-    count = len({t.state.relabelled() for t in fits})
+    count = len({t.state.relabelled() for t in found.traces if t.state.relabelled() in wanted})
     unsure = found.unsure
     detail = f"{unsure.detail} ({count} of the {len(wanted)} candidate states explain the view)"
     unsure = eye.Unsure(unsure.kind, unsure.where, detail)

@@ -56,6 +56,18 @@ def test_a_rope_end_against_a_strand_is_read_by_checking_the_expected_states(nam
     assert seen.state.relabelled() == truth.relabelled()
 
 
+@pytest.mark.parametrize("name", HARD)
+def test_the_runner_observes_such_a_view_with_the_line_to_grasp_on(name: str) -> None:
+    from knotasp.runners.observe import observe
+
+    rgb, depth, camera, truth, previous = frame(name)
+    plain = observe(rgb, depth, camera)
+    assert plain.state is None or plain.touching  # without candidates: unsure, or a guess flagged as one
+    seen = observe(rgb, depth, camera, expected(previous))
+    assert seen.state is not None and seen.state.relabelled() == truth.relabelled() and not seen.touching
+    assert len(seen.passage_arcs) == len(seen.state) and seen.length > 0.5  # a line to grasp on
+
+
 def test_a_tip_just_under_a_strand_cannot_be_decided_and_stays_unsure() -> None:
     # The right end's tip is tucked under a strand (the strand lifted 3 mm over it). Whether
     # its last vertex is past the strand's centre line (a crossing: the true state) or short

@@ -3,6 +3,7 @@
 import csv
 import json
 
+import numpy as np
 import pytest
 from knotasp.runners.trials import wilson
 
@@ -31,3 +32,23 @@ def test_ray_and_local_processes_give_the_same_trials(tmp_path, capsys) -> None:
     assert outcomes["ray"] == outcomes["local"]
     assert any(t["success"] for t in outcomes["local"])  # the trials ran: fig7 ties on these seeds
     assert "tie fig7: " in capsys.readouterr().out
+
+
+def test_a_trial_start_is_bent_turned_and_moved_but_keeps_its_state() -> None:
+    from knotasp.runners.demos import placed
+    from knotasp.runners.trials import TRIAL_START, trial_params
+
+    from knotasp.drawing import curve_matches, draw_curve
+    from knotasp.examples import resolve_state
+
+    state = resolve_state("overhand")
+    starts = []
+    for seed in (0, 1):
+        params = trial_params(seed)
+        drawing = draw_curve(state, length=params.length, radius=params.radius)
+        start = placed(drawing, seed, TRIAL_START, params).points
+        assert curve_matches(start, state, exact=True) is not None
+        view = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2)
+        assert np.abs(start).max() <= view - TRIAL_START.margin
+        starts.append(start[0] - drawing.points[0])
+    assert np.linalg.norm(starts[0] - starts[1]) > 0.01  # each seed lays its own start
