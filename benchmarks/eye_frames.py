@@ -7,7 +7,7 @@ saved with the simulator's true state, then every frame read again and scored.
     MUJOCO_GL=egl python benchmarks/eye_frames.py keep /tmp/eye_frames --frames overhand-s0-0011.npz --to tests/data
 
 ``record`` runs ``knotasp.runners.demos.simulate("ravel", knot, fix_left=True, seed)`` on the
-trial rope of each seed (``benchmarks/trials.py``), one run at a time, and saves its looks as
+trial rope, start and camera of each seed (``knotasp trials``), one run at a time, and saves its looks as
 ``DIR/<knot>-s<seed>-<n>.npz`` (``knotasp.sim.world.recording``) with the run's report as
 ``DIR/<knot>-s<seed>.json``.  ``score`` reads each frame with the plain eye (``perceive``) and
 with the candidate reader (``knotasp.sim.hypotheses.read_with_candidates``), whose candidates
@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import time
 from collections import Counter
 from pathlib import Path
@@ -40,16 +39,15 @@ KNOTS = "overhand,overhand-right,figure-eight,fig1,double-overhand"
 
 def record(directory: Path, knots: list[str], seeds: list[int]) -> None:
     from knotasp.runners.demos import simulate
-
-    sys.path.insert(0, str(Path(__file__).parent))
-    from trials import trial_params
+    from knotasp.runners.trials import TRIAL_START, trial_params
 
     for knot in knots:
         for seed in seeds:
             run = f"{knot}-s{seed}"
             start = time.perf_counter()
             with recording(directory, prefix=f"{run}-") as recorder:
-                report = simulate("ravel", resolve_state(knot), fix_left=True, seed=seed, params=trial_params(seed))
+                params = trial_params(seed)
+                report = simulate("ravel", resolve_state(knot), True, seed, params=params, variation=TRIAL_START)
             (directory / f"{run}.json").write_text(json.dumps(report, indent=1))
             print(
                 f"{run}: {recorder.count} frames, success={report['success']} true_final={report['true_final']} "
