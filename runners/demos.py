@@ -41,24 +41,25 @@ class StartVariation:
     bend: float = NOISE  # m, amplitude of the smooth bend (loops grow and shrink with it)
     turn: float = 0.0  # rad, largest turn of the whole drawing
     shift: float = 0.0  # m, largest move of the drawing along each table axis
-    margin: float = 0.03  # m the drawing keeps from the edges of the camera's view
+    margin: float = 0.015  # m the drawing keeps from the edges of the camera's view (the rope: 3 mm)
 
 
 def placed(drawing: Drawing, seed: int, start: StartVariation, params: WorldParams) -> Drawing:
-    """``drawing`` bent (:func:`noisy`), turned and moved as the seed draws within ``start``; the
-    turn and move are halved until the rope lies inside the view, ``start.margin`` from its edges."""
+    """``drawing`` bent (:func:`noisy`), turned and moved as the seed draws within ``start``.
+
+    A user lays the rope where the camera sees it: bend, turn and move are halved together until
+    the rope lies ``start.margin`` inside the view (``drawing`` itself if it never does)."""
     rng = np.random.default_rng(20_000 + seed)
-    bent = noisy(drawing, seed, start.bend)
     angle, move = rng.uniform(-1, 1) * start.turn, rng.uniform(-1, 1, 2) * start.shift
     half = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2) - start.margin
-    centre = bent.points.mean(axis=0)
-    for _ in range(6):
-        c, s = np.cos(angle), np.sin(angle)
-        points = (bent.points - centre) @ np.array([[c, s], [-s, c]]) + centre + move
+    for scale in 0.5 ** np.arange(6):
+        bent = noisy(drawing, seed, scale * start.bend)
+        c, s = np.cos(scale * angle), np.sin(scale * angle)
+        centre = bent.points.mean(axis=0)
+        points = (bent.points - centre) @ np.array([[c, s], [-s, c]]) + centre + scale * move
         if np.abs(points).max() <= half:
             return replace(bent, points=points)
-        angle, move = angle / 2, move / 2
-    return bent
+    return drawing
 
 
 def noisy(drawing: Drawing, seed: int, amplitude: float = NOISE) -> Drawing:
