@@ -1,17 +1,20 @@
-% A fixed end (the fixture of the case study) cannot be moved: no type-IV
-% operation pulls that end out of, or lays it over, a crossing.
+% A fixed end (the fixture of the case study) cannot be moved: no operation
+% that moves that end (moves_end/3 of its file) pulls it out of, or lays it
+% over, a crossing.
 
-#program step(t).
+#defined moves_end/3.
 
-:- fixed(E), occ(uo_iv(_,E),t).
+blocked(O,S) :- fixed(E), moves_end(O,E,S).
 
 % The fixture clamps the terminal segment of the fixed end: no grasp holds it.
-excluded(O,G,t) :- fixed(left), holds(O,G,el,_,t).
-excluded(O,G,t) :- fixed(right), holds(O,G,_,er,t).
+excluded(O,g(Ty,X,Sd,M),S) :- fixed(left), candidate(O,g(Ty,X,Sd,M),S), held(O,X,el,S).
+excluded(O,g(Ty,X,Sd,M),S) :- fixed(right), candidate(O,g(Ty,X,Sd,M),S), held(O,X,er,S).
 
 % Knotting (the CO inverse of the step): no dividing point on the fixed
-% terminal segment of the state at t is grasped. D_C^u lies there when every
-% symbol between it and the fixed end at t-1 is removed by the step (after/3
-% of state.lp skips the removed symbols).
-co_excluded(O,G,t) :- fixed(left), co_candidate(O,G,t), G = g(_,point(C,X),_,_), after(el,p(C,X),t).
-co_excluded(O,G,t) :- fixed(right), co_candidate(O,G,t), G = g(_,point(C,X),_,_), after(p(C,X),er,t).
+% terminal segment of the successor is grasped. D_C^u lies there when every
+% symbol between it and the fixed end is removed by the step.
+from_end(left,Q,O,S) :- segment(el,Q,S), gone(Q,O,S).
+from_end(left,R,O,S) :- from_end(left,Q,O,S), segment(Q,R,S), gone(R,O,S).
+from_end(right,P,O,S) :- segment(P,er,S), gone(P,O,S).
+from_end(right,P,O,S) :- from_end(right,Q,O,S), segment(P,Q,S), gone(P,O,S).
+co_excluded(O,G,S) :- fixed(E), co_candidate(O,G,S), G = g(_,point(C,X),_,_), from_end(E,p(C,X),O,S).

@@ -1,9 +1,9 @@
 % Grasping points, approach sides and unit motions (paper, section IV).
 %
-% For every applicable operation instance O at step t (acting on the state at
-% t-1) this file derives the grasps that can realize it:
+% For every operation instance O applicable to a state S this file derives
+% the grasps that can realize it:
 %
-%   candidate(O, g(Type, Target, Side, Motion), t)
+%   candidate(O, g(Type, Target, Side, Motion), S)
 %
 %   Type    b  the target segment itself (the segment whose adjacent crossing
 %              points the operation removes or moves),
@@ -46,41 +46,29 @@
 % Twist is never needed: turning a segment about its own axis does not move
 % it in projection, so it changes no crossing by itself.
 
-#program base.
+% Each operation file says, for an instance O applicable to state S, which
+% crossings form its region (region/3; the crossings it removes are in it)
+% and how a hand can move it: move(O, Type, Target, Motion, S), with
+% sweeps(O, Type, Target, Motion, S) when the other strands of the region
+% pass the grasp point. A side of a bigon or triangle that the instance moves
+% across the face is a region_segment(O, P, Q, Kind, S): its moves are given
+% here, once for every such operation.
+
+#defined region/3.
+#defined region_segment/5.
+#defined move/5.
+#defined sweeps/5.
+#defined excluded/3.
+#defined co_excluded/3.
+#defined knotting/0.
+#defined report_grasps/0.
 
 level(u,upper).  level(l,lower).
 opposite(front,back).  opposite(back,front).
 
-#program step(t).
+region(O,C,S) :- removes(O,C,S).
 
-#defined removes/3.
-#defined valid_triangle/2.
-#defined excluded/3.
-
-% ---- The crossing region: the crossings the operation removes or permutes.
-region(O,C,t) :- applicable(O,t), removes(O,C,t).
-region(ao_iii(I,J,K),(I;J;K),t) :- applicable(ao_iii(I,J,K),t).
-
-% ---- UO_I(C): the kink segment joins the two passages of C.
-% b, swing: grasp the loop at its midpoint and turn it over about the line
-%   through the crossing perpendicular to the loop there; the two legs change
-%   sides and the crossing opens into a bend (the writhe goes into twist).
-% c, along: pull a tail (the segment entering or leaving the kink) along its
-%   axis away from the crossing; the loop runs out through the crossing.
-% a: none. Both parts of a kink belong to the loop, so neither can move as a
-%   rigid body without carrying the other along (that is the b motion).
-kink(uo_i(C),P,Q,t) :- applicable(uo_i(C),t), segment(P,Q,t-1), P = p(C,_), Q = p(C,_).
-move(O,b,seg(P,Q),swing,t) :- kink(O,P,Q,t).
-move(O,c,seg(A,P),along,t) :- kink(O,P,_,t), segment(A,P,t-1).
-move(O,c,seg(Q,B),along,t) :- kink(O,_,Q,t), segment(Q,B,t-1).
-
-% ---- UO_II(I,J) and AO_III(I,J,K): the region segments are the two sides
-% of the bigon (one uu, one ll) or the three sides of the triangle (uu, ll,
-% mixed); each joins two crossings of the region.
-region_segment(uo_ii(I,J),P,Q,K,t) :- applicable(uo_ii(I,J),t), segment(P,Q,t-1), kind(P,K,t-1),
-    K != mixed, P = p(V,_), Q = p(W,_), region(uo_ii(I,J),V,t), region(uo_ii(I,J),W,t), V != W.
-region_segment(ao_iii(I,J,K),P,Q,Kd,t) :- applicable(ao_iii(I,J,K),t), valid_triangle(F,t-1),
-    corner(F,I,t-1), corner(F,J,t-1), corner(F,K,t-1), side(F,P,t-1), segment(P,Q,t-1), kind(P,Kd,t-1).
+% ---- A side of the region's face moved across it (UO_II, AO_III).
 % b, across: move a region segment across the other side of the bigon or
 %   across the opposite corner of the triangle. The other strands pass the
 %   grasp point, so only a segment they all pass on one side can be moved:
@@ -91,83 +79,58 @@ region_segment(ao_iii(I,J,K),P,Q,Kd,t) :- applicable(ao_iii(I,J,K),t), valid_tri
 % c, across: drag a segment adjoining a region segment sideways; the region
 %   segment follows and the crossings slide into the region, away from the
 %   grasp point, so nothing passes it.
-move(O,b,seg(P,Q),across,t) :- region_segment(O,P,Q,_,t).
-move(O,a,part(upper,seg(P,Q)),across,t) :- region_segment(O,P,Q,uu,t).
-move(O,a,part(lower,seg(P,Q)),across,t) :- region_segment(O,P,Q,ll,t).
-sweeps(O,b,seg(P,Q),across,t) :- region_segment(O,P,Q,_,t).
-sweeps(O,a,part(L,seg(P,Q)),across,t) :- move(O,a,part(L,seg(P,Q)),across,t), region_segment(O,P,Q,_,t).
-move(O,c,seg(A,P),across,t) :- region_segment(O,P,_,_,t), segment(A,P,t-1).
-move(O,c,seg(Q,B),across,t) :- region_segment(O,_,Q,_,t), segment(Q,B,t-1).
+move(O,b,seg(P,Q),across,S) :- region_segment(O,P,Q,_,S).
+sweeps(O,b,seg(P,Q),across,S) :- region_segment(O,P,Q,_,S).
+move(O,a,part(upper,seg(P,Q)),across,S) :- region_segment(O,P,Q,uu,S).
+move(O,a,part(lower,seg(P,Q)),across,S) :- region_segment(O,P,Q,ll,S).
+sweeps(O,a,part(upper,seg(P,Q)),across,S) :- region_segment(O,P,Q,uu,S).
+sweeps(O,a,part(lower,seg(P,Q)),across,S) :- region_segment(O,P,Q,ll,S).
+move(O,c,seg(A,P),across,S) :- region_segment(O,P,_,_,S), segment(A,P,S).
+move(O,c,seg(Q,B),across,S) :- region_segment(O,_,Q,_,S), segment(Q,B,S).
 
-% ---- UO_IV(C,End): the terminal segment runs from the end to crossing C.
-% b, along: draw the terminal segment along its axis through the crossing
-%   until the end slips out; the other strand passes the grasp point.
-% c, along: pull the one segment adjoining the terminal segment (its
-%   continuation beyond C) away from the crossing; the end follows through
-%   the crossing and nothing passes the grasp point.
-% a, across: carry the other strand at C (the other part of the crossing,
-%   held on either of its segments next to C) as a rigid body across the
-%   terminal segment towards the end until the end is free; the end passes
-%   through the crossing, not through the grasp point. (The part that holds
-%   the terminal segment, moved rigidly, is the b motion.)
-terminal(uo_iv(C,left),el,P,p(C,Y),t) :- applicable(uo_iv(C,left),t), segment(el,P,t-1),
-    P = p(C,X), level(X,_), level(Y,_), X != Y.
-terminal(uo_iv(C,right),P,er,p(C,Y),t) :- applicable(uo_iv(C,right),t), segment(P,er,t-1),
-    P = p(C,X), level(X,_), level(Y,_), X != Y.
-move(O,b,seg(P,Q),along,t) :- terminal(O,P,Q,_,t).
-sweeps(O,b,seg(P,Q),along,t) :- terminal(O,P,Q,_,t).
-move(O,c,seg(Q,R),along,t) :- terminal(O,el,Q,_,t), segment(Q,R,t-1).
-move(O,c,seg(R,P),along,t) :- terminal(O,P,er,_,t), segment(R,P,t-1).
-move(O,a,part(L,seg(A,D)),across,t) :- terminal(O,_,_,D,t), D = p(_,Y), level(Y,L), segment(A,D,t-1).
-move(O,a,part(L,seg(D,B)),across,t) :- terminal(O,_,_,D,t), D = p(_,Y), level(Y,L), segment(D,B,t-1).
+% ---- The ends of the held segment of a target, and how it lies in the region:
+% pinned, the lower part at a crossing of the region (pressed onto the table);
+% raised, the upper part at a crossing of the region.
+held(O,X,P,S) :- move(O,_,X,_,S), X = seg(P,_).
+held(O,X,Q,S) :- move(O,_,X,_,S), X = seg(_,Q).
+held(O,X,P,S) :- move(O,_,X,_,S), X = part(_,seg(P,_)).
+held(O,X,Q,S) :- move(O,_,X,_,S), X = part(_,seg(_,Q)).
+pinned(O,X,S) :- held(O,X,p(C,l),S), region(O,C,S).
+raised(O,X,S) :- held(O,X,p(C,u),S), region(O,C,S).
 
-% ---- The held segment of a target, and how it lies in the region.
-held(O,seg(P,Q),P,Q,t) :- move(O,_,seg(P,Q),_,t).
-held(O,part(L,seg(P,Q)),P,Q,t) :- move(O,_,part(L,seg(P,Q)),_,t).
-held_end(O,X,E,t) :- held(O,X,E,_,t).
-held_end(O,X,E,t) :- held(O,X,_,E,t).
-% pinned: lower part at a crossing of the region (pressed onto the table);
-% raised: upper part at a crossing of the region.
-pinned(O,X,t) :- held_end(O,X,p(C,l),t), region(O,C,t).
-raised(O,X,t) :- held_end(O,X,p(C,u),t), region(O,C,t).
-
-% ---- Reach: the front always; the back unless the segment is pinned.
-reach(O,X,front,t) :- held(O,X,_,_,t).
-reach(O,X,back,t) :- held(O,X,_,_,t), not pinned(O,X,t).
-
-% ---- Collision: a motion that sweeps the other strands through the grasp
-% point needs the gripper on the side they do not pass.
-clear(O,Ty,X,M,front,t) :- move(O,Ty,X,M,t), not sweeps(O,Ty,X,M,t).
-clear(O,Ty,X,M,back,t) :- move(O,Ty,X,M,t), not sweeps(O,Ty,X,M,t).
-clear(O,Ty,X,M,front,t) :- sweeps(O,Ty,X,M,t), not pinned(O,X,t).
-clear(O,Ty,X,M,back,t) :- sweeps(O,Ty,X,M,t), not raised(O,X,t).
-
-candidate(O,g(Ty,X,S,M),t) :- clear(O,Ty,X,M,S,t), reach(O,X,S,t).
-holds(O,g(Ty,X,S,M),P,Q,t) :- candidate(O,g(Ty,X,S,M),t), held(O,X,P,Q,t).
+% ---- Reach (the front always, the back unless pinned) and collision (a
+% motion that sweeps the other strands through the grasp point needs the
+% gripper on the side they do not pass: front unless pinned, back unless
+% raised) give the candidate grasps.
+candidate(O,g(Ty,X,front,M),S) :- move(O,Ty,X,M,S), not sweeps(O,Ty,X,M,S).
+candidate(O,g(Ty,X,front,M),S) :- move(O,Ty,X,M,S), sweeps(O,Ty,X,M,S), not pinned(O,X,S).
+candidate(O,g(Ty,X,back,M),S) :- move(O,Ty,X,M,S), not sweeps(O,Ty,X,M,S), not pinned(O,X,S).
+candidate(O,g(Ty,X,back,M),S) :- move(O,Ty,X,M,S), sweeps(O,Ty,X,M,S), not pinned(O,X,S), not raised(O,X,S).
 
 % ---- Grasps: the candidates that no constraint file excludes (one hand,
-% fixed ends). A grasp allowed from both sides is shown once, as `either`.
-% An operation needs at least one grasp.
-allowed(O,G,t) :- candidate(O,G,t), not excluded(O,G,t).
-grasp(O,g(Ty,X,either,M),t) :- allowed(O,g(Ty,X,front,M),t), allowed(O,g(Ty,X,back,M),t).
-grasp(O,g(Ty,X,S,M),t) :- allowed(O,g(Ty,X,S,M),t), opposite(S,S2), not allowed(O,g(Ty,X,S2,M),t).
-:- occ(O,t), not knotting, not grasp(O,_,t).
+% fixed ends). An operation needs at least one. Shown to the driver only
+% when it asks (report_grasps), a grasp allowed from both sides once, as
+% `either`.
+graspable(O,S) :- candidate(O,G,S), not excluded(O,G,S).
+blocked(O,S) :- applicable(O,S), not knotting, not graspable(O,S).
+allowed(O,G,S) :- report_grasps, candidate(O,G,S), not excluded(O,G,S).
+grasp(O,g(Ty,X,either,M),S) :- allowed(O,g(Ty,X,front,M),S), allowed(O,g(Ty,X,back,M),S).
+grasp(O,g(Ty,X,Sd,M),S) :- allowed(O,g(Ty,X,Sd,M),S), opposite(Sd,Sd2), not allowed(O,g(Ty,X,Sd2,M),S).
 
 % ---- The inverse step (knotting, section V and Fig. 6(a)): the CO inverse of
-% O acts on the state at t and recreates the crossings O removes. For each of
+% O acts on the successor and recreates the crossings O removes. For each of
 % them the hand grasps, from the front, the dividing point D_C^u (the point
 % that becomes the upper passage of C) and lays it across D_C^l so that the
-% new crossing has C's sign: lay(O, From, Onto, Sign, t). This is the upper
-% part for the up-end (a-1) and for the down-end crossing (a-2) alike.
-co_candidate(O,g(b,point(C,u),front,across),t) :- applicable(O,t), removes(O,C,t).
-lay(O,point(C,u),point(C,l),S,t) :- applicable(O,t), removes(O,C,t), sign(C,S).
-#defined co_excluded/3.
-co_grasp(O,G,t) :- co_candidate(O,G,t), not co_excluded(O,G,t).
-% In a knotting search (the driver says `knotting`) the step is executed as
-% its CO inverse, so it is that inverse that needs a grasp.
-#defined knotting/0.
-:- occ(O,t), knotting, not co_grasp(O,_,t).
+% new crossing has C's sign: lay(O, From, Onto, Sign, S). This is the upper
+% part for the up-end (a-1) and for the down-end crossing (a-2) alike. In a
+% knotting search (the driver says `knotting`) the step is executed as its CO
+% inverse, so it is that inverse that needs a grasp.
+co_candidate(O,g(b,point(C,u),front,across),S) :- removes(O,C,S), knotting.
+co_candidate(O,g(b,point(C,u),front,across),S) :- removes(O,C,S), report_grasps.
+co_grasp(O,G,S) :- co_candidate(O,G,S), not co_excluded(O,G,S).
+blocked(O,S) :- applicable(O,S), knotting, not co_grasp(O,_,S).
+lay(O,point(C,u),point(C,l),G,S) :- report_grasps, removes(O,C,S), sign(C,G).
 
-#show grasp(O,G) : grasp(O,G,t), occ(O,t).
-#show co_grasp(O,G) : co_grasp(O,G,t), occ(O,t).
-#show lay(O,X,Y,S) : lay(O,X,Y,S,t), occ(O,t).
+#show grasp(O,S,G) : grasp(O,G,S), successor(O,S).
+#show co_grasp(O,S,G) : co_grasp(O,G,S), successor(O,S), report_grasps.
+#show lay(O,S,X,Y,G) : lay(O,X,Y,G,S), successor(O,S).

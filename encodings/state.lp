@@ -1,15 +1,20 @@
-% The crossing state at step T (crossing-states.md §1).
+% The crossing states of a batch (crossing-states.md §1), each named by an id S.
 %
 % The rope is a path from the left end el through its passages to the right
-% end er: next(P,Q,T) says that Q follows P at step T. A passage is p(C,u),
-% the upper part of crossing C, or p(C,l), its lower part. Signs belong to
-% crossings and never change: sign(C,S) with S = 1 (right-hand helix) or -1.
-% Step t applies one operation to the state at t-1 and yields the state at t.
+% end er. A passage is p(C,u), the upper part of crossing C, or p(C,l), its
+% lower part. Signs belong to crossings and never change: sign(C,G) with G = 1
+% (right-hand helix) or -1. The driver gives the signs and, for each state S,
+% its path as codes: path(S,A,B) says that B follows A (0 is el, 1 is er, 2C is
+% p(C,u), 2C+1 is p(C,l)). Every rule speaks of one state S; an operation
+% instance O applicable to S yields one successor, kept apart from the others
+% by O (no choice: one answer holds every successor of every state).
 
-#program base.
+#defined removes/3.
+#defined swaps/4.
 
-% The start state, given by the driver as init_next/2 and sign/2.
-next(P,Q,0) :- init_next(P,Q).
+code(0,el).  code(1,er).
+code(2*C,p(C,u)) :- sign(C,_).
+code(2*C+1,p(C,l)) :- sign(C,_).
 crossing(C) :- sign(C,_).
 vertex(p(C,u),C) :- crossing(C).
 vertex(p(C,l),C) :- crossing(C).
@@ -17,37 +22,43 @@ vertex(el,el).
 vertex(er,er).
 upper(p(C,u)) :- crossing(C).
 lower(p(C,l)) :- crossing(C).
-
-#program step(t).
+other(u,l).  other(l,u).
 
 % A segment is named by the passage (or el) it starts from. Its kind:
 % uu when both symbols are upper parts, ll when both are lower, else mixed.
-segment(P,Q,t-1) :- next(P,Q,t-1).
-kind(P,uu,t-1) :- segment(P,Q,t-1), upper(P), upper(Q).
-kind(P,ll,t-1) :- segment(P,Q,t-1), lower(P), lower(Q).
-kind(P,mixed,t-1) :- segment(P,Q,t-1), not kind(P,uu,t-1), not kind(P,ll,t-1).
-present(C,t-1) :- next(p(C,u),_,t-1).
+segment(P,Q,S) :- path(S,A,B), code(A,P), code(B,Q).
+kind(P,uu,S) :- segment(P,Q,S), upper(P), upper(Q).
+kind(P,ll,S) :- segment(P,Q,S), lower(P), lower(Q).
+kind(P,mixed,S) :- segment(P,Q,S), not kind(P,uu,S), not kind(P,ll,S).
 
-% Effects of the operation chosen at step t: crossings it removes and
-% segments whose two symbols it swaps (each operation file says which).
-gone(p(C,u),t) :- occ(O,t), removes(O,C,t).
-gone(p(C,l),t) :- occ(O,t), removes(O,C,t).
-swap(P,Q,t) :- occ(O,t), swaps(O,P,Q,t).
+% ---- The successor of S by O: only the links that differ from S are derived
+% (relink/4); every other symbol keeps its successor. Each operation file
+% says which crossings an instance removes and which segments' two symbols it
+% swaps.
+gone(p(C,u),O,S) :- removes(O,C,S).
+gone(p(C,l),O,S) :- removes(O,C,S).
 
-% Removal: each kept symbol links to the next kept one, skipping gone ones.
-after(P,Q,t) :- next(P,Q,t-1).
-after(P,R,t) :- after(P,Q,t), gone(Q,t), next(Q,R,t-1).
-link(P,Q,t) :- after(P,Q,t), not gone(P,t), not gone(Q,t).
+% Removal: a kept symbol before a gone one links to the next kept one.
+skip(P,Q,O,S) :- gone(Q,O,S), segment(P,Q,S), not gone(P,O,S).
+skip(P,R,O,S) :- skip(P,Q,O,S), gone(Q,O,S), segment(Q,R,S).
+link(P,Q,O,S) :- skip(P,Q,O,S), not gone(Q,O,S).
 
-% Swapping the symbols of segment P-Q: the block P Q becomes Q P, so
-% whatever linked to P now links to Q (the block's new head).
-first(P,t) :- swap(P,_,t).
-second(Q,t) :- swap(_,Q,t).
-head(Q,Q,t) :- link(_,Q,t), not first(Q,t).
-head(P,Q,t) :- swap(P,Q,t).
-next(Q,P,t) :- swap(P,Q,t).
-next(P,H,t) :- swap(P,Q,t), link(Q,R,t), head(R,H,t).
-next(P,H,t) :- link(P,R,t), not first(P,t), not second(P,t), head(R,H,t).
+% Swapping the symbols of segment P-Q: the block P Q becomes Q P, between the
+% kept symbols before P and after Q (a neighbouring swapped block leads with
+% its second symbol).
+first(P,O,S) :- swaps(O,P,_,S).
+second(Q,O,S) :- swaps(O,_,Q,S).
+before(A,P,O,S) :- swaps(O,P,_,S), segment(A,P,S), not gone(A,O,S).
+before(A,P,O,S) :- swaps(O,P,_,S), link(A,P,O,S).
+beyond(Q,R,O,S) :- swaps(O,_,Q,S), segment(Q,R,S), not gone(R,O,S).
+beyond(Q,R,O,S) :- swaps(O,_,Q,S), link(Q,R,O,S).
+block_head(R,H,O,S) :- beyond(_,R,O,S), swaps(O,R,H,S).
+block_head(R,R,O,S) :- beyond(_,R,O,S), not first(R,O,S).
+moved(P,O,S) :- first(P,O,S).
+moved(Q,O,S) :- second(Q,O,S).
+moved(A,O,S) :- before(A,_,O,S).
 
-% The driver reads the new state.
-#show next(P,Q) : next(P,Q,t).
+relink(Q,P,O,S) :- swaps(O,P,Q,S).
+relink(P,H,O,S) :- swaps(O,P,Q,S), beyond(Q,R,O,S), block_head(R,H,O,S).
+relink(A,Q,O,S) :- swaps(O,P,Q,S), before(A,P,O,S), not second(A,O,S).
+relink(P,Q,O,S) :- link(P,Q,O,S), not moved(P,O,S).

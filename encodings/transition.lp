@@ -1,9 +1,12 @@
-% One transition: exactly one applicable operation turns the state at t-1
-% into the state at t. The driver grounds step(1) for a state and reads one
-% successor from each answer set.
+% The transitions of every state of the batch: each applicable operation
+% instance that no constraint blocks (an operation needs a grasp, grasps.lp;
+% the case study's constraints, fixed_ends.lp and one_hand.lp; the user's own
+% files may block more) gives one successor, read by the driver as the links
+% that differ from the state it acts on.
 
-#program step(t).
+#defined blocked/2.
 
-1 { occ(O,t) : applicable(O,t) } 1.
+successor(O,S) :- applicable(O,S), not blocked(O,S).
 
-#show occ/2.
+#show successor/2.
+#show relink(O,S,A,B) : relink(P,Q,O,S), successor(O,S), code(A,P), code(B,Q).

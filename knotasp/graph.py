@@ -1,7 +1,9 @@
 """The crossing-state graph: states reachable by the allowed operations.
 
 States are explored breadth-first with their original labels, one clingo
-call per state (:func:`knotasp.solver.successors`). The graph shown to users
+call per level (or per batch of a few thousand states) that gives every
+successor of every state of it (:class:`knotasp.solver.Transitions`);
+identical successors are merged before the next level. The graph shown to users
 merges the states that the chosen identity calls the same and counts
 transitions as ``(from, to)`` pairs or ``(from, type, to)`` triples; states are
 numbered as in crossing-states.md §4.
@@ -16,7 +18,7 @@ from dataclasses import dataclass, field
 from knotasp.identity import Key, identity_key
 from knotasp.notation import State
 from knotasp.operations import Step
-from knotasp.solver import Edge, Setting, successors
+from knotasp.solver import BATCH_STATES, Codes, Decoder, Edge, Setting, Transitions, codes, signs_of
 
 
 class GraphTooLarge(RuntimeError):
@@ -29,6 +31,8 @@ class Explored:
 
     start: State
     successors: dict[State, list[tuple[Step, State]]] = field(default_factory=dict)
+    atoms: int = 0  # ground atoms of the transition program over all batches
+    expanded: int = 0  # states grounded (atoms / expanded: atoms a state)
 
     def edges(self, keep: set[State] | None = None) -> list[Edge]:
         return [
@@ -58,23 +62,40 @@ def explore(
     setting: Setting,
     max_states: int = 100_000,
     progress: Callable[[int, int], None] | None = None,
+    batch_states: int = BATCH_STATES,
+    grasps: bool = False,
 ) -> Explored:
-    """Breadth-first search of every state reachable from ``start``."""
+    """Breadth-first search of every state reachable from ``start``, a level (or batch) per clingo call.
+
+    With ``grasps``, every step carries its grasps (the planner asks for them only for plan steps).
+    """
     explored = Explored(start)
-    seen, queue = {start}, deque([start])
-    while queue:
-        state = queue.popleft()
-        explored.successors[state] = successors(state, setting)
-        for _, successor in explored.successors[state]:
-            if successor not in seen:
-                if len(seen) >= max_states:
-                    raise GraphTooLarge(
-                        f"more than {max_states} states reachable; raise --max-states or restrict --ops"
-                    )
-                seen.add(successor)
-                queue.append(successor)
-        if progress:
-            progress(len(explored.successors), len(seen))
+    signs = signs_of(start)
+    program, decode = Transitions(setting, signs), Decoder(signs)
+    seen: dict[Codes, State] = {codes(start): start}
+    frontier = [codes(start)]
+    while frontier:
+        following: list[Codes] = []
+        for first in range(0, len(frontier), batch_states):
+            batch = frontier[first : first + batch_states]
+            for path, found in zip(batch, program.expand(batch, grasps)):
+                out = []
+                for step, new in found:
+                    state = seen.get(new)
+                    if state is None:
+                        if len(seen) >= max_states:
+                            raise GraphTooLarge(
+                                f"more than {max_states} states are reachable from {start.ascii()} "
+                                f"({len(explored.successors)} expanded); raise --max-states or restrict --ops"
+                            )
+                        state = seen[new] = decode(new)
+                        following.append(new)
+                    out.append((step, state))
+                explored.successors[seen[path]] = out
+            if progress:
+                progress(len(explored.successors), len(seen))
+        frontier = following
+    explored.atoms, explored.expanded = program.atoms, program.expanded
     return explored
 
 

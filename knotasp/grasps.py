@@ -3,13 +3,15 @@
 The encoding decides which grasps realize an operation; this module only
 reads its terms and renders them for the runner:
 
-- ``g(Type, Target, Side, Motion)`` shown as ``grasp(O, G)`` (uncrossing and
-  arranging steps) and as ``co_grasp(O, G)`` (the CO inverse of O, for
-  knotting plans printed forwards); the driver keeps them in ``Step.grasps``
-  and ``Step.co_grasps`` (swapped by ``Step.inverted``);
-- ``lay(O, From, Onto, Sign)``: for a CO step, the dividing point the hand
+- ``g(Type, Target, Side, Motion)`` shown as ``grasp(O, S, G)`` (uncrossing
+  and arranging steps) and as ``co_grasp(O, S, G)`` (the CO inverse of O, for
+  knotting plans printed forwards); the driver reads each term once into a
+  :class:`Grasp`, kept in ``Step.grasps`` and ``Step.co_grasps`` (swapped by
+  ``Step.inverted``);
+- ``lay(O, S, From, Onto, Sign)``: for a CO step, the dividing point the hand
   carries (``From``), the one it lays it across (``Onto``) and the sign of the
-  crossing they make.
+  crossing they make; the driver puts it into the CO grasp that holds
+  ``From``.
 
 Targets are ``seg(P, Q)`` (a segment, ends ``el``/``er``), ``part(Level,
 seg(P, Q))`` (the upper or lower part of the crossing region held on that
@@ -23,7 +25,6 @@ from dataclasses import dataclass
 import clingo
 
 from knotasp.notation import Passage, State
-from knotasp.operations import Step
 
 SIDES = ("front", "either", "back")  # preference order for the default grasp
 TYPES = ("b", "c", "a")
@@ -58,11 +59,10 @@ class Grasp:
     position: float | None = 0.5  # along the held segment, from its first symbol
 
     @classmethod
-    def from_term(cls, text: str, lay: str | None = None) -> Grasp:
-        """Read ``g(Type,Target,Side,Motion)``; ``lay`` is the step's ``lay(O,From,Onto,Sign)`` atom."""
-        term = clingo.parse_term(text)
-        if term.name != "g" or len(term.arguments) != 4:
-            raise ValueError(f"not a grasp term g(Type,Target,Side,Motion): {text!r}")
+    def from_symbol(cls, term: clingo.Symbol, lay: clingo.Symbol | None = None) -> Grasp:
+        """Read ``g(Type,Target,Side,Motion)``; ``lay`` is the step's ``lay(.., From, Onto, Sign)`` atom."""
+        if term.type != clingo.SymbolType.Function or term.name != "g" or len(term.arguments) != 4:
+            raise ValueError(f"not a grasp term g(Type,Target,Side,Motion): {term}")
         kind, target, side, motion = term.arguments
         fields: dict = {"type": kind.name, "side": side.name, "motion": motion.name}
         if target.name == "seg":
@@ -77,20 +77,24 @@ class Grasp:
         else:
             raise ValueError(f"unknown grasp target {target}")
         if lay is not None:
-            atom = clingo.parse_term(lay)
-            held, onto, sign = atom.arguments[-3:]
+            held, onto, sign = lay.arguments[-3:]
             if fields.get("point") != _point(held):
-                raise ValueError(f"{lay!r} does not lay the point grasped by {text!r}")
+                raise ValueError(f"{lay} does not lay the point grasped by {term}")
             fields["cross"] = _point(onto)
             fields["sign"] = sign.number
         return cls(**fields)
+
+    @classmethod
+    def from_term(cls, text: str, lay: str | None = None) -> Grasp:
+        """The same from the text of the terms (for tests and users' scripts)."""
+        return cls.from_symbol(clingo.parse_term(text), clingo.parse_term(lay) if lay is not None else None)
 
     def symbol(self, node: Node, state: State) -> str:
         """An ASP node as the ASCII token of ``state`` (``3u-``), ``E_l`` or ``E_r``."""
         if node in ENDS:
             return ENDS[node]
-        label, part = _point(clingo.parse_term(node))
-        return Passage(label, part, state.sign(label)).ascii()
+        label, part = node[2:-1].split(",")  # p(C,X), as _node wrote it
+        return Passage(int(label), part, state.sign(int(label))).ascii()
 
     def _point_token(self, point: tuple[int, str], state: State) -> str:
         label, part = point
@@ -124,26 +128,12 @@ def rank(grasp: Grasp) -> tuple:
     )
 
 
-def parse_grasps(terms: tuple[str, ...] | list[str]) -> list[Grasp]:
-    """The grasps of a step (``Step.grasps``), best first."""
-    return sorted((Grasp.from_term(t) for t in terms), key=rank)
+def parse_grasps(grasps: tuple[Grasp | str, ...] | list[Grasp | str]) -> list[Grasp]:
+    """The grasps of a step (``Step.grasps``, or their ASP terms), best first."""
+    return sorted((g if isinstance(g, Grasp) else Grasp.from_term(g) for g in grasps), key=rank)
 
 
-def default_grasp(terms: tuple[str, ...] | list[str]) -> Grasp | None:
+def default_grasp(grasps: tuple[Grasp | str, ...] | list[Grasp | str]) -> Grasp | None:
     """The preferred grasp of a step, or None when the step carries none."""
-    found = parse_grasps(terms)
+    found = parse_grasps(grasps)
     return found[0] if found else None
-
-
-def step_grasps(step: Step) -> list[tuple[str, Grasp]]:
-    """The feasible grasps of a step as (ASP term, Grasp), best first.
-
-    A CO step's grasp holds a dividing point; the step's ``lay/4`` atom says
-    across which point it is laid and with which sign.
-    """
-    lays = {str(clingo.parse_term(atom).arguments[1]): atom for atom in step.lays}
-    found = []
-    for term in step.grasps:
-        target = str(clingo.parse_term(term).arguments[1])
-        found.append((term, Grasp.from_term(term, lays.get(target))))
-    return sorted(found, key=lambda pair: rank(pair[1]))

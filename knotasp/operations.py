@@ -1,16 +1,27 @@
-"""The registry of operations: names, their encodings, and how steps are named.
+"""The registry of operations, read from the operation files, and how steps are named.
 
 The semantics of every operation is in ``encodings/operations/<name>.lp``;
-this module only knows their names, their order (crossing-states.md §4) and
-the name of the inverse used when a knotting plan is printed forwards.
-Adding an operation: write its ``.lp`` file and add a line here.
+each file also declares ``operation(Name, Inverse, Order)``: its name, the
+name of its inverse (used when a knotting plan is printed forwards) and its
+place in the successor order (crossing-states.md §4). Adding an operation is
+adding its file: nothing here names one.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cache
+from importlib import resources
+from typing import TYPE_CHECKING
 
 import clingo
+
+if TYPE_CHECKING:
+    from knotasp.grasps import Grasp
+
+DEFAULT_OPS = ("UO_I", "UO_II", "UO_IV")
+ENDS = ("left", "right")
+UNKNOWN_ORDER = 99  # operations a user's file adds without declaring operation/3 come last
 
 
 @dataclass(frozen=True)
@@ -18,33 +29,41 @@ class Operation:
     name: str  # as written by users: "UO_II"
     inverse: str  # the name of the step when a plan is read backwards
     order: int  # successor order for numbering states
+    encoding: str = ""  # the file, relative to the encodings folder
 
     @property
     def atom(self) -> str:
         return self.name.lower()
 
-    @property
-    def encoding(self) -> str:
-        return f"operations/{self.atom}.lp"
+
+def declared_operations(text: str, encoding: str = "") -> list[Operation]:
+    """The ``operation(Name, Inverse, Order)`` facts of an encoding."""
+    ctl = clingo.Control(["--warn=none"])
+    ctl.add("base", [], text)
+    ctl.ground([("base", [])])
+    return [
+        Operation(a.arguments[0].name.upper(), a.arguments[1].name.upper(), a.arguments[2].number, encoding)
+        for a in (atom.symbol for atom in ctl.symbolic_atoms.by_signature("operation", 3))
+    ]
 
 
-OPERATIONS: dict[str, Operation] = {
-    op.name: op
-    for op in (
-        Operation("UO_I", "CO_I", 0),
-        Operation("UO_II", "CO_II", 1),
-        Operation("UO_IV", "CO_IV", 2),
-        Operation("AO_III", "AO_III", 4),
-    )
-}
-DEFAULT_OPS = ("UO_I", "UO_II", "UO_IV")
-ENDS = ("left", "right")
+@cache
+def operations() -> dict[str, Operation]:
+    """The built-in operations: every file in ``encodings/operations/``, in successor order."""
+    folder = resources.files("knotasp.encodings").joinpath("operations")
+    found = [
+        op
+        for f in folder.iterdir()
+        if f.name.endswith(".lp")
+        for op in declared_operations(f.read_text(), f"operations/{f.name}")
+    ]
+    return {op.name: op for op in sorted(found, key=lambda op: (op.order, op.name))}
 
 
 def inverse_name(name: str) -> str:
-    """CO_x for UO_x, also for operations a user adds in an extra encoding."""
-    if name in OPERATIONS:
-        return OPERATIONS[name].inverse
+    """CO_x for UO_x, also for operations a user adds in an extra encoding without declaring it."""
+    if name in operations():
+        return operations()[name].inverse
     swap = {"UO_": "CO_", "CO_": "UO_"}
     return swap[name[:3]] + name[3:] if name[:3] in swap else name
 
@@ -57,12 +76,13 @@ def parse_ops(text: str) -> tuple[str, ...]:
     names = [name.strip().upper() for name in text.split(",") if name.strip()]
     if not names:
         raise OperationError("--ops needs at least one operation, e.g. UO_II,UO_IV")
+    known = operations()
     for name in names:
-        if name not in OPERATIONS:
-            inverses = {op.inverse: op.name for op in OPERATIONS.values()}
+        if name not in known:
+            inverses = {op.inverse: op.name for op in known.values() if op.inverse != op.name}
             hint = f" (give its uncrossing form {inverses[name]})" if name in inverses else ""
-            raise OperationError(f"unknown operation {name!r}{hint}; known operations: {', '.join(OPERATIONS)}")
-    return tuple(sorted(set(names), key=lambda n: OPERATIONS[n].order))
+            raise OperationError(f"unknown operation {name!r}{hint}; known operations: {', '.join(known)}")
+    return tuple(sorted(set(names), key=lambda n: known[n].order))
 
 
 @dataclass(frozen=True)
@@ -72,19 +92,23 @@ class Step:
     op: str
     crossings: tuple[int, ...]
     end: str | None = None
-    # Feasible grasps as ASP terms of encodings/grasps.lp: for this step, for its
-    # inverse (a CO step when a knotting plan is read forwards), and the lay/4
-    # atoms saying which dividing point a CO step lays across which. They are
-    # not part of the step's identity.
-    grasps: tuple[str, ...] = field(default=(), compare=False)
-    co_grasps: tuple[str, ...] = field(default=(), compare=False)
-    lays: tuple[str, ...] = field(default=(), compare=False)
+    # Feasible grasps (encodings/grasps.lp), best first: for this step and for
+    # its inverse (a CO step when a knotting plan is read forwards; swapped by
+    # inverted()). Filled in only for the steps of plans. Not part of the
+    # step's identity, nor is its place in the successor order.
+    grasps: tuple[Grasp, ...] = field(default=(), compare=False)
+    co_grasps: tuple[Grasp, ...] = field(default=(), compare=False)
+    order: int = field(default=UNKNOWN_ORDER, compare=False)
 
     @classmethod
-    def from_symbol(cls, symbol: clingo.Symbol) -> Step:
+    def from_symbol(cls, symbol: clingo.Symbol, order: int | None = None) -> Step:
         crossings = tuple(a.number for a in symbol.arguments if a.type == clingo.SymbolType.Number)
         ends = [a.name for a in symbol.arguments if a.type == clingo.SymbolType.Function]
-        return cls(symbol.name.upper(), crossings, ends[0] if ends else None)
+        name = symbol.name.upper()
+        if order is None:
+            op = operations().get(name)
+            order = op.order if op else UNKNOWN_ORDER
+        return cls(name, crossings, ends[0] if ends else None, order=order)
 
     @property
     def type(self) -> str:
@@ -93,13 +117,12 @@ class Step:
 
     @property
     def sort_key(self) -> tuple:
-        order = OPERATIONS[self.op].order if self.op in OPERATIONS else 99
         end = ENDS.index(self.end) if self.end in ENDS else 0
-        return (order + end, self.crossings)
+        return (self.order + end, self.crossings)
 
     def inverted(self) -> Step:
         """The same instance read backwards (UO_x becomes CO_x)."""
-        return Step(inverse_name(self.op), self.crossings, self.end, self.co_grasps, self.grasps, self.lays)
+        return Step(inverse_name(self.op), self.crossings, self.end, self.co_grasps, self.grasps, self.order)
 
     def __str__(self) -> str:
         args = [str(c) for c in self.crossings] + ([self.end] if self.end else [])

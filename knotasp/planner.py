@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from knotasp.graph import Explored, Graph, build_graph, explore
 from knotasp.identity import identity_key
 from knotasp.notation import State
-from knotasp.solver import Plan, Setting, plans
+from knotasp.solver import Plan, Setting, plans, signs_of, with_grasps
 
 
 class NoPlan(RuntimeError):
@@ -51,6 +51,19 @@ def _reversed(plan: Plan) -> Plan:
     return replace(plan, steps=steps, states=plan.states[::-1], grasps=plan.grasps[::-1])
 
 
+def _grasped(edges: list, setting: Setting, start: State) -> list:
+    """The edges with the grasps of their steps (one clingo call per batch of states)."""
+    grasped = with_grasps(((a, step) for step, a, _ in edges), setting, signs_of(start))
+    return [(grasped[a, step], a, b) for step, a, b in edges]
+
+
+def _plans_with_grasps(found: list[Plan], setting: Setting, start: State) -> list[Plan]:
+    """The plans with the grasps of their steps."""
+    pairs = {(a, step) for plan in found for step, a in zip(plan.steps, plan.states)}
+    grasped = with_grasps(pairs, setting, signs_of(start))
+    return [replace(p, steps=tuple(grasped[a, step] for step, a in zip(p.steps, p.states))) for p in found]
+
+
 def solve(
     problem: Problem,
     with_plans: bool = True,
@@ -77,8 +90,10 @@ def solve(
     result = Result(problem, graph, explored)
     if with_plans:
         edges = explored.edges(explored.coreachable(goals))
-        if problem.knotting:  # grasps are chosen for the CO steps that will be executed
-            edges = [(replace(step, grasps=step.co_grasps), a, b) for step, a, b in edges]
+        if problem.best:  # the cheapest plan is chosen over the grasps of every step
+            edges = _grasped(edges, setting, search_start)
+            if problem.knotting:  # grasps are chosen for the CO steps that will be executed
+                edges = [(replace(step, grasps=step.co_grasps), a, b) for step, a, b in edges]
         found = plans(
             edges,
             search_start,
@@ -87,6 +102,8 @@ def solve(
             progress=lambda t, n: report(f"planning: horizon {t}, {n} plans"),
             best=problem.best,
         )
+        if not problem.best:  # grasps only for the steps of the plans
+            found = _plans_with_grasps(found, setting, search_start)
         if problem.knotting:
             found = sorted(
                 (_reversed(p) for p in found),

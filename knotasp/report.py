@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from knotasp.graph import Graph, Transition
-from knotasp.grasps import Grasp, step_grasps
+from knotasp.grasps import Grasp
 from knotasp.notation import State
 from knotasp.operations import Step
 from knotasp.planner import Problem, Result
@@ -36,10 +36,10 @@ def _step_json(step: Step) -> dict:
 
 def chosen_grasp(plan: Plan, n: int) -> Grasp | None:
     """The grasp for step ``n``: the one ``--best`` chose, else the step's preferred one."""
-    options = step_grasps(plan.steps[n])
     if plan.grasps:
-        return next(g for term, g in options if term == plan.grasps[n])
-    return options[0][1] if options else None
+        return plan.grasps[n]
+    options = plan.steps[n].grasps
+    return options[0] if options else None
 
 
 def plan_steps(graph: Graph, plan: Plan) -> list[dict]:

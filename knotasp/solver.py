@@ -1,15 +1,21 @@
-"""The clingo driver: states as facts, successors, and incremental plan search.
+"""The clingo driver: states as facts, successors of many states at once, and plan search.
 
 Two programs, both in ``encodings/``. The transition program (state, faces,
-one file per operation, constraints) gives every successor of one state: the
-whole semantics of the operations. The planning frame (``plan.lp``) searches
-the transitions found that way, incrementally over horizons 1..N
-(Potassco's incmode pattern written out in Python), for all plans.
+one file per operation, constraints) gives every successor of every state of
+a batch in one answer: the whole semantics of the operations. The planning
+frame (``plan.lp``) searches the transitions found that way, incrementally
+over horizons 1..N (Potassco's incmode pattern written out in Python), for
+all plans.
+
+A state crosses into ASP as its path of node codes (``path(S,A,B)``: 0 is
+E_l, 1 is E_r, 2C the upper and 2C+1 the lower passage of crossing C) and
+comes back the same way: each successor as the links that differ from its
+state (``relink(O,S,A,B)``), every other passage keeping its successor.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from contextlib import suppress
 from dataclasses import dataclass, replace
 from functools import cache
@@ -19,10 +25,13 @@ from pathlib import Path
 import clingo
 import clingo.ast
 
+from knotasp.grasps import Grasp, rank
 from knotasp.notation import Passage, State
-from knotasp.operations import OPERATIONS, Step
+from knotasp.operations import Step, declared_operations, operations
 
-TRANSITION = ("state.lp", "faces.lp", "transition.lp", "grasps.lp")
+TRANSITION = ("state.lp", "faces.lp", "grasps.lp", "transition.lp")
+Codes = tuple[int, ...]  # a state's passages as node codes, from E_l to E_r (ends left out)
+BATCH_STATES = 2000  # states grounded together in one clingo call (more costs memory, not time)
 
 
 @cache
@@ -41,15 +50,22 @@ class Setting:
     extra: tuple[str, ...] = ()  # paths of the user's own encodings (operations, constraints)
 
     def program(self) -> str:
-        files = [f for f in TRANSITION if resources.files("knotasp.encodings").joinpath(f).is_file()]
-        files += [OPERATIONS[name].encoding for name in self.ops]
+        known = operations()
+        files = [*TRANSITION, *(known[name].encoding for name in self.ops)]
         if self.fixed:
             files.append("fixed_ends.lp")
         if self.one_hand:
             files.append("one_hand.lp")
         facts = "".join(f"fixed({end}).\n" for end in self.fixed) + ("knotting.\n" if self.knotting else "")
         texts = [encoding_text(f) for f in files] + [user_encoding(path) for path in self.extra]
-        return "\n".join(texts) + "\n#program base.\n" + facts
+        return "\n".join(texts) + "\n" + facts
+
+    def order(self) -> dict[str, int]:
+        """Successor order of every operation this setting may use, the user's included."""
+        found = {name: op.order for name, op in operations().items()}
+        for path in self.extra:
+            found |= {op.name: op.order for op in declared_operations(user_encoding(path))}
+        return found
 
 
 class EncodingError(ValueError):
@@ -73,55 +89,128 @@ def user_encoding(path: str) -> str:
     return text
 
 
-def state_facts(state: State) -> str:
-    """The path el -> passages -> er and the crossing signs."""
-    nodes = ["el", *(f"p({p.label},{p.part})" for p in state.passages), "er"]
-    links = "".join(f"init_next({a},{b}).\n" for a, b in zip(nodes, nodes[1:]))
-    signs = "".join(f"sign({c},{state.sign(c)}).\n" for c in state.crossings)
-    return links + signs
+def codes(state: State) -> Codes:
+    return tuple(2 * p.label + (p.part == "l") for p in state.passages)
 
 
-def _read_state(model: clingo.Model, signs: dict[int, int]) -> tuple[Step, State]:
-    links: dict[str, str] = {}
-    terms: dict[str, list[str]] = {"grasp": [], "co_grasp": [], "lay": []}
-    step = None
-    for atom in model.symbols(shown=True):
-        if atom.name == "occ":
-            step = Step.from_symbol(atom.arguments[0])
-        elif atom.name == "next":
-            links[str(atom.arguments[0])] = str(atom.arguments[1])
-        elif atom.name == "lay":
-            terms["lay"].append(str(atom))
-        else:
-            terms[atom.name].append(str(atom.arguments[1]))
-    passages, node = [], "el"
-    while (node := links[node]) != "er":
-        label, part = node[2:-1].split(",")
-        passages.append(Passage(int(label), part, signs[int(label)]))
-    assert step is not None
-    grasps, co_grasps, lays = (tuple(sorted(terms[k])) for k in ("grasp", "co_grasp", "lay"))
-    return replace(step, grasps=grasps, co_grasps=co_grasps, lays=lays), State(tuple(passages))
+class Decoder:
+    """Node codes back into states, each passage made once (signs never change in a search)."""
+
+    def __init__(self, signs: dict[int, int]):
+        self.passages = {2 * c + k: Passage(c, "ul"[k], sign) for c, sign in signs.items() for k in (0, 1)}
+
+    def __call__(self, path: Codes) -> State:
+        passages = self.passages
+        return State(tuple(passages[c] for c in path))
 
 
-def _transition_control(state: State, setting: Setting) -> clingo.Control:
-    ctl = clingo.Control(["0", "--warn=none"])
-    ctl.add("base", [], setting.program() + state_facts(state))
-    ctl.ground([("base", []), ("step", [clingo.Number(1)])])
-    return ctl
+def _path_facts(s: int, path: Codes) -> str:
+    chain = (0, *path, 1)
+    return "".join(f"path({s},{a},{b})." for a, b in zip(chain, chain[1:]))
+
+
+class Transitions:
+    """The transition program of one setting, grounded and solved for batches of states.
+
+    One clingo call per batch; its one answer holds every successor of every
+    state in the batch, each instance's effect apart (no choice is made).
+    """
+
+    def __init__(self, setting: Setting, signs: dict[int, int]):
+        self.program = setting.program() + "".join(f"sign({c},{g}).\n" for c, g in signs.items())
+        self.order = setting.order()
+        self.steps: dict[clingo.Symbol, Step] = {}  # each instance's symbol read once
+        self.atoms = 0  # ground atoms over all batches so far (benchmarks)
+        self.expanded = 0  # states expanded so far
+
+    def _step(self, symbol: clingo.Symbol) -> Step:
+        step = self.steps.get(symbol)
+        if step is None:
+            step = self.steps[symbol] = Step.from_symbol(symbol, self.order.get(symbol.name.upper()))
+        return step
+
+    def expand(self, batch: Sequence[Codes], grasps: bool = False) -> list[list[tuple[Step, Codes]]]:
+        """The successors of each state of ``batch`` in successor order; with ``grasps``, their steps carry them."""
+        facts = "".join(_path_facts(s, path) for s, path in enumerate(batch))
+        ctl = clingo.Control(["--warn=none"])
+        ctl.add("base", [], self.program + ("report_grasps.\n" if grasps else "") + facts)
+        ctl.ground([("base", [])])
+        changes: list[dict[clingo.Symbol, dict[int, int]]] = [{} for _ in batch]
+        found: dict[tuple[int, clingo.Symbol], dict[str, list]] = {}
+        with ctl.solve(yield_=True) as handle:
+            for model in handle:  # stratified: exactly one answer
+                for atom in model.symbols(shown=True):
+                    name, args = atom.name, atom.arguments
+                    if name == "relink":
+                        changes[args[1].number].setdefault(args[0], {})[args[2].number] = args[3].number
+                    elif name == "successor":
+                        changes[args[1].number].setdefault(args[0], {})
+                    else:  # grasp(O,S,G), co_grasp(O,S,G), lay(O,S,From,Onto,Sign)
+                        terms = found.setdefault((args[1].number, args[0]), {"grasp": [], "co_grasp": [], "lay": []})
+                        terms[name].append(atom)
+        self.atoms += int(ctl.statistics["problem"]["lp"]["atoms"])
+        self.expanded += len(batch)
+        out = []
+        for s, (path, instances) in enumerate(zip(batch, changes)):
+            links = dict(zip((0, *path), (*path, 1)))
+            successors = []
+            for symbol, relinks in instances.items():
+                new = links | relinks
+                node, walk = new[0], []
+                while node != 1:
+                    walk.append(node)
+                    node = new[node]
+                step = self._step(symbol)
+                if grasps:
+                    step = _with_grasps(step, found.get((s, symbol)))
+                successors.append((step, tuple(walk)))
+            successors.sort(key=lambda pair: pair[0].sort_key)
+            out.append(successors)
+        return out
+
+
+def _with_grasps(step: Step, terms: dict[str, list] | None) -> Step:
+    """The step with its grasps read from the atoms shown for it."""
+    if terms is None:
+        return step
+    lays = {str(atom.arguments[2]): atom for atom in terms["lay"]}
+    grasps = sorted((Grasp.from_symbol(a.arguments[2]) for a in terms["grasp"]), key=rank)
+    co_grasps = sorted(
+        (Grasp.from_symbol(a.arguments[2], lays.get(str(a.arguments[2].arguments[1]))) for a in terms["co_grasp"]),
+        key=rank,
+    )
+    return replace(step, grasps=tuple(grasps), co_grasps=tuple(co_grasps))
+
+
+def signs_of(state: State) -> dict[int, int]:
+    return {p.label: p.sign for p in state.passages}
 
 
 def successors(state: State, setting: Setting) -> list[tuple[Step, State]]:
-    """Every operation instance applicable to ``state`` with the state it yields."""
-    ctl = _transition_control(state, setting)
-    signs = {c: state.sign(c) for c in state.crossings}
-    with ctl.solve(yield_=True) as handle:
-        found = [_read_state(model, signs) for model in handle]
-    return sorted(found, key=lambda pair: pair[0].sort_key)
+    """Every operation instance applicable to ``state`` with the state it yields, with its grasps."""
+    signs = signs_of(state)
+    (found,) = Transitions(setting, signs).expand([codes(state)], grasps=True)
+    decode = Decoder(signs)
+    return [(step, decode(path)) for step, path in found]
+
+
+def with_grasps(pairs: Iterable[tuple[State, Step]], setting: Setting, signs: dict[int, int]) -> dict:
+    """Each (state, step) of ``pairs`` mapped to the same step carrying its grasps (one clingo call a batch)."""
+    states = list(dict.fromkeys(state for state, _ in pairs))
+    program, out = Transitions(setting, signs), {}
+    for first in range(0, len(states), BATCH_STATES):
+        batch = states[first : first + BATCH_STATES]
+        for state, found in zip(batch, program.expand([codes(s) for s in batch], grasps=True)):
+            for step, _ in found:
+                out[state, step] = step
+    return out
 
 
 def transition_program_size(state: State, setting: Setting) -> tuple[int, int]:
     """Atoms and rules of the ground transition program for ``state`` (for benchmarks)."""
-    ctl = _transition_control(state, setting)
+    ctl = clingo.Control(["--warn=none"])
+    ctl.add("base", [], Transitions(setting, signs_of(state)).program + _path_facts(0, codes(state)))
+    ctl.ground([("base", [])])
     ctl.solve()
     lp = ctl.statistics["problem"]["lp"]
     return int(lp["atoms"]), int(lp["rules"])
@@ -134,7 +223,7 @@ Edge = tuple[Step, State, State]
 class Plan:
     steps: tuple[Step, ...]
     states: tuple[State, ...]  # states[0] is the start, states[-1] the goal
-    grasps: tuple[str, ...] = ()  # with --best: the grasp chosen for each step
+    grasps: tuple[Grasp, ...] = ()  # with --best: the grasp chosen for each step
     cost: tuple[int, ...] = ()  # with --best: (steps, side changes, Type-A grasps)
 
 
@@ -149,11 +238,10 @@ def _plan_control(edges: Sequence[Edge], start: State, goals: set[State], best: 
     if best:
         program += encoding_text("best.lp")
         for e, (step, _, _) in enumerate(edges):
-            for k, text in enumerate(step.grasps):
-                grasp = clingo.parse_term(text)
+            for k, grasp in enumerate(step.grasps):
                 facts.append(f"option({e},g({e},{k})).\n")
-                facts.append(f"grasp_type(g({e},{k}),{grasp.arguments[0]}).\n")
-                facts.append(f"grasp_side(g({e},{k}),{grasp.arguments[2]}).\n")
+                facts.append(f"grasp_type(g({e},{k}),{grasp.type}).\n")
+                facts.append(f"grasp_side(g({e},{k}),{grasp.side}).\n")
     ctl = clingo.Control(["0", "--warn=none"] + (["--opt-mode=opt"] if best else []))
     ctl.add("base", [], program + "\n#program base.\n" + "".join(facts))
     ctl.ground([("base", []), ("check", [clingo.Number(0)])])

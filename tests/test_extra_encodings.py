@@ -38,7 +38,7 @@ def test_readme_operation_gives_plans_that_replay(tmp_path):
 
 def test_user_constraint_file(tmp_path, capsys):
     rule = tmp_path / "no_left.lp"
-    rule.write_text("#program step(t).\n:- occ(uo_iv(_,left),t).\n")
+    rule.write_text("blocked(O,S) :- applicable(O,S), O = uo_iv(_,left).\n")
     assert main(["solve", "overhand", "--one-hand", "--encoding", str(rule), "--json"]) == 0
     assert "left" not in capsys.readouterr().out.split('"plans"')[1]
 

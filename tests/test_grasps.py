@@ -6,7 +6,7 @@ import pytest
 
 from knotasp.examples import resolve_state
 from knotasp.graph import explore
-from knotasp.grasps import Grasp, default_grasp, parse_grasps, rank, step_grasps
+from knotasp.grasps import Grasp, default_grasp, parse_grasps, rank
 from knotasp.notation import State, parse_state
 from knotasp.patterns import (
     CANONICAL,
@@ -146,7 +146,7 @@ def test_case_study_one_plan_front_grasps_on_the_upper_part():
     setting = Setting(("UO_IV",), fixed=("left",), one_hand=True)
     ((first, _),) = successors(start, setting)
     assert str(first) == "UO_IV(3,right)"
-    found = plans(explore(start, setting).edges(), start, {EMPTY}, 12)
+    found = plans(explore(start, setting, grasps=True).edges(), start, {EMPTY}, 12)
     assert len(found) == 1
     (plan,) = found
     assert [str(s) for s in plan.steps] == ["UO_IV(3,right)", "UO_IV(2,right)", "UO_IV(1,right)"]
@@ -158,7 +158,7 @@ def test_case_study_one_plan_front_grasps_on_the_upper_part():
         default = default_grasp(step.grasps)
         assert default is not None and default.to_json(source)["side"] == "front"
     # 1u- 1l-: the upper strand at 1 is held on the kink, not on the fixed left terminal segment.
-    assert plan.steps[-1].grasps == ("g(a,part(upper,seg(p(1,u),p(1,l))),front,across)",)
+    assert plan.steps[-1].grasps == (Grasp.from_term("g(a,part(upper,seg(p(1,u),p(1,l))),front,across)"),)
 
 
 def test_fixed_end_excludes_its_terminal_segment_only():
@@ -175,7 +175,7 @@ def test_fixed_end_excludes_its_terminal_segment_only():
 
 def co_grasps(state: State, setting: Setting) -> dict[str, tuple[Grasp, ...]]:
     """CO grasps of every step: the grasps of the step read backwards."""
-    return {str(step): tuple(g for _, g in step_grasps(step.inverted())) for step, _ in successors(state, setting)}
+    return {str(step): step.inverted().grasps for step, _ in successors(state, setting)}
 
 
 def test_co_iv_grasps_the_upper_dividing_point_and_lays_it_with_the_sign():

@@ -5,7 +5,6 @@ import json
 
 from knotasp.cli import main
 from knotasp.examples import resolve_state
-from knotasp.grasps import step_grasps
 from knotasp.notation import parse_state
 from knotasp.planner import Problem, solve
 from knotasp.solver import Setting
@@ -84,7 +83,7 @@ def brute_force_cost(problem: Problem) -> tuple[int, int, int]:
     shortest = min(len(p.steps) for p in every)
     best = None
     for plan in (p for p in every if len(p.steps) == shortest):
-        options = [[g for _, g in step_grasps(step)] for step in plan.steps]
+        options = [list(step.grasps) for step in plan.steps]
         for choice in itertools.product(*options):
             sides = [[g.side] if g.side != "either" else ["front", "back"] for g in choice]
             changes = min(sum(a != b for a, b in zip(s, s[1:])) for s in itertools.product(*sides))

@@ -4,12 +4,14 @@
 % across the opposite crossing swaps the order of the two symbols on every
 % side. Signs and upper/lower parts stay with their symbols.
 
-#program step(t).
+operation(ao_iii, ao_iii, 4).  % name, inverse, place in the successor order
 
-valid_triangle(F,t-1) :- triangle(F,t-1), crossing(V) : corner(F,V,t-1);
-    side(F,A,t-1), kind(A,uu,t-1); side(F,B,t-1), kind(B,ll,t-1);
-    side(F,M,t-1), kind(M,mixed,t-1).
-applicable(ao_iii(I,J,K),t) :- valid_triangle(F,t-1),
-    corner(F,I,t-1), corner(F,J,t-1), corner(F,K,t-1), I < J, J < K.
-swaps(ao_iii(I,J,K),P,Q,t) :- applicable(ao_iii(I,J,K),t), valid_triangle(F,t-1),
-    corner(F,I,t-1), corner(F,J,t-1), corner(F,K,t-1), side(F,P,t-1), segment(P,Q,t-1).
+valid_triangle(F,S) :- triangle(F,_,_,S), crossing(V) : corner(F,V,S);
+    side(F,A,S), kind(A,uu,S); side(F,B,S), kind(B,ll,S); side(F,M,S), kind(M,mixed,S).
+triangle_of(ao_iii(I,J,K),F,S) :- valid_triangle(F,S), corner(F,I,S), corner(F,J,S), corner(F,K,S), I < J, J < K.
+applicable(O,S) :- triangle_of(O,_,S).
+swaps(O,P,Q,S) :- triangle_of(O,F,S), side(F,P,S), segment(P,Q,S).
+
+% The hand moves a side of the triangle across the opposite corner (grasps.lp).
+region(ao_iii(I,J,K),(I;J;K),S) :- applicable(ao_iii(I,J,K),S).
+region_segment(O,P,Q,K,S) :- swaps(O,P,Q,S), kind(P,K,S).
