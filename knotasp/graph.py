@@ -116,12 +116,17 @@ class Graph:
     states: list[State] = field(default_factory=list)
     transitions: list[Transition] = field(default_factory=list)
     index: dict[Key, int] = field(default_factory=dict)
+    # The key of every explored state kept, computed once (reports look states up often).
+    keys: dict[State, Key] = field(default_factory=dict, repr=False)
 
     def name(self, i: int) -> str:
         return f"S{i + self.first_number}"
 
     def find(self, state: State) -> int | None:
-        return self.index.get(identity_key(state, self.identity))
+        key = self.keys.get(state)
+        if key is None:
+            key = self.keys[state] = identity_key(state, self.identity)
+        return self.index.get(key)
 
     def name_of(self, state: State) -> str:
         i = self.find(state)
@@ -137,37 +142,34 @@ def build_graph(explored: Explored, goals: set[State], identity: str, count: str
     operations and ordered by the crossings they create.
     """
     keep = explored.coreachable(goals)
-
-    def key(state: State) -> Key:
-        return identity_key(state, identity)
+    keys = {state: identity_key(state, identity) for state in explored.successors if state in keep}
 
     # Class edges: the first member's own transitions first, so that numbering
     # follows the state that was reached first, then those of other members.
     members: dict[Key, list[State]] = {}
-    for state in explored.successors:
-        if state in keep:
-            members.setdefault(key(state), []).append(state)
+    for state, k in keys.items():
+        members.setdefault(k, []).append(state)
     out: dict[Key, list[tuple[Step, Key]]] = {k: [] for k in members}
     for k, states in members.items():
         for state in states:
             for step, succ in explored.successors[state]:
-                if succ in keep and key(succ) != k:
+                if succ in keep and (ks := keys[succ]) != k:
                     if knotting:
-                        out[key(succ)].append((step.inverted(), k))
+                        out[ks].append((step.inverted(), k))
                     else:
-                        out[k].append((step, key(succ)))
+                        out[k].append((step, ks))
     if knotting:
-        root = key(next(g for g in goals if g in keep))
+        root = keys[next(g for g in goals if g in keep)]
 
         def order(edge: tuple[Step, Key]) -> tuple:
             return (edge[0].crossings, edge[0].sort_key)
     else:
-        root = key(explored.start)
+        root = keys[explored.start]
 
         def order(edge: tuple[Step, Key]) -> tuple:
             return edge[0].sort_key
 
-    graph = Graph(identity, count, first_number=0 if knotting else 1)
+    graph = Graph(identity, count, first_number=0 if knotting else 1, keys=keys)
     graph.index[root] = 0
     graph.states.append(members[root][0])
     queue, counted = deque([root]), set()

@@ -120,6 +120,7 @@ class Transitions:
         self.program = setting.program() + "".join(f"sign({c},{g}).\n" for c, g in signs.items())
         self.order = setting.order()
         self.steps: dict[clingo.Symbol, Step] = {}  # each instance's symbol read once
+        self.grasps: dict[tuple[clingo.Symbol, clingo.Symbol | None], Grasp] = {}  # each grasp term read once
         self.atoms = 0  # ground atoms over all batches so far (benchmarks)
         self.expanded = 0  # states expanded so far
 
@@ -128,6 +129,22 @@ class Transitions:
         if step is None:
             step = self.steps[symbol] = Step.from_symbol(symbol, self.order.get(symbol.name.upper()))
         return step
+
+    def _grasp(self, term: clingo.Symbol, lay: clingo.Symbol | None = None) -> Grasp:
+        grasp = self.grasps.get((term, lay))
+        if grasp is None:
+            grasp = self.grasps[term, lay] = Grasp.from_symbol(term, lay)
+        return grasp
+
+    def _with_grasps(self, step: Step, terms: dict[str, list] | None) -> Step:
+        """The step with its grasps read from the atoms shown for it."""
+        if terms is None:
+            return step
+        lays = {atom.arguments[2]: atom for atom in terms["lay"]}
+        grasps = sorted((self._grasp(a.arguments[2]) for a in terms["grasp"]), key=rank)
+        co = [a.arguments[2] for a in terms["co_grasp"]]
+        co_grasps = sorted((self._grasp(g, lays.get(g.arguments[1])) for g in co), key=rank)
+        return replace(step, grasps=tuple(grasps), co_grasps=tuple(co_grasps))
 
     def expand(self, batch: Sequence[Codes], grasps: bool = False) -> list[list[tuple[Step, Codes]]]:
         """The successors of each state of ``batch`` in successor order; with ``grasps``, their steps carry them."""
@@ -162,24 +179,11 @@ class Transitions:
                     node = new[node]
                 step = self._step(symbol)
                 if grasps:
-                    step = _with_grasps(step, found.get((s, symbol)))
+                    step = self._with_grasps(step, found.get((s, symbol)))
                 successors.append((step, tuple(walk)))
             successors.sort(key=lambda pair: pair[0].sort_key)
             out.append(successors)
         return out
-
-
-def _with_grasps(step: Step, terms: dict[str, list] | None) -> Step:
-    """The step with its grasps read from the atoms shown for it."""
-    if terms is None:
-        return step
-    lays = {str(atom.arguments[2]): atom for atom in terms["lay"]}
-    grasps = sorted((Grasp.from_symbol(a.arguments[2]) for a in terms["grasp"]), key=rank)
-    co_grasps = sorted(
-        (Grasp.from_symbol(a.arguments[2], lays.get(str(a.arguments[2].arguments[1]))) for a in terms["co_grasp"]),
-        key=rank,
-    )
-    return replace(step, grasps=tuple(grasps), co_grasps=tuple(co_grasps))
 
 
 def signs_of(state: State) -> dict[int, int]:
