@@ -7,8 +7,10 @@
 blocked(O,S) :- fixed(E), moves_end(O,E,S).
 
 % The fixture clamps the terminal segment of the fixed end: no grasp holds it.
-excluded(O,g(Ty,X,Sd,M),S) :- fixed(left), candidate(O,g(Ty,X,Sd,M),S), held(O,X,el,S).
-excluded(O,g(Ty,X,Sd,M),S) :- fixed(right), candidate(O,g(Ty,X,Sd,M),S), held(O,X,er,S).
+excluded(O,G,S) :- fixed(left), candidate(O,G,S), G = g(_,seg(el,_),_,_).
+excluded(O,G,S) :- fixed(left), candidate(O,G,S), G = g(_,part(_,seg(el,_)),_,_).
+excluded(O,G,S) :- fixed(right), candidate(O,G,S), G = g(_,seg(_,er),_,_).
+excluded(O,G,S) :- fixed(right), candidate(O,G,S), G = g(_,part(_,seg(_,er)),_,_).
 
 % Knotting (the CO inverse of the step): no dividing point on the fixed
 % terminal segment of the successor is grasped. D_C^u lies there when every

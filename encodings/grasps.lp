@@ -88,15 +88,18 @@ sweeps(O,a,part(lower,seg(P,Q)),across,S) :- region_segment(O,P,Q,ll,S).
 move(O,c,seg(A,P),across,S) :- region_segment(O,P,_,_,S), segment(A,P,S).
 move(O,c,seg(Q,B),across,S) :- region_segment(O,_,Q,_,S), segment(Q,B,S).
 
-% ---- The ends of the held segment of a target, and how it lies in the region:
-% pinned, the lower part at a crossing of the region (pressed onto the table);
-% raised, the upper part at a crossing of the region.
-held(O,X,P,S) :- move(O,_,X,_,S), X = seg(P,_).
-held(O,X,Q,S) :- move(O,_,X,_,S), X = seg(_,Q).
-held(O,X,P,S) :- move(O,_,X,_,S), X = part(_,seg(P,_)).
-held(O,X,Q,S) :- move(O,_,X,_,S), X = part(_,seg(_,Q)).
-pinned(O,X,S) :- held(O,X,p(C,l),S), region(O,C,S).
-raised(O,X,S) :- held(O,X,p(C,u),S), region(O,C,S).
+% ---- How the held segment of a target lies in the region: pinned, the lower
+% part at a crossing of the region at one of its ends (pressed onto the
+% table); raised, the upper part there. Written out for each end of a
+% segment and of a part, so that no atom names the ends apart.
+pinned(O,X,S) :- move(O,_,X,_,S), X = seg(p(C,l),_), region(O,C,S).
+pinned(O,X,S) :- move(O,_,X,_,S), X = seg(_,p(C,l)), region(O,C,S).
+pinned(O,X,S) :- move(O,_,X,_,S), X = part(_,seg(p(C,l),_)), region(O,C,S).
+pinned(O,X,S) :- move(O,_,X,_,S), X = part(_,seg(_,p(C,l))), region(O,C,S).
+raised(O,X,S) :- move(O,_,X,_,S), X = seg(p(C,u),_), region(O,C,S).
+raised(O,X,S) :- move(O,_,X,_,S), X = seg(_,p(C,u)), region(O,C,S).
+raised(O,X,S) :- move(O,_,X,_,S), X = part(_,seg(p(C,u),_)), region(O,C,S).
+raised(O,X,S) :- move(O,_,X,_,S), X = part(_,seg(_,p(C,u))), region(O,C,S).
 
 % ---- Reach (the front always, the back unless pinned) and collision (a
 % motion that sweeps the other strands through the grasp point needs the

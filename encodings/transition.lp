@@ -8,5 +8,8 @@
 
 successor(O,S) :- applicable(O,S), not blocked(O,S).
 
-#show successor/2.
-#show relink(O,S,A,B) : relink(P,Q,O,S), successor(O,S), code(A,P), code(B,Q).
+% Shown with the numbers first and the instance last, so that the driver
+% reads each atom's text with one split.
+#show.
+#show successor(S,O) : successor(O,S).
+#show relink(S,A,B,O) : relink(P,Q,O,S), successor(O,S), code(A,P), code(B,Q).

@@ -119,15 +119,16 @@ class Transitions:
     def __init__(self, setting: Setting, signs: dict[int, int]):
         self.program = setting.program() + "".join(f"sign({c},{g}).\n" for c, g in signs.items())
         self.order = setting.order()
-        self.steps: dict[clingo.Symbol, Step] = {}  # each instance's symbol read once
+        self.steps: dict[str, Step] = {}  # each instance read once
         self.grasps: dict[tuple[clingo.Symbol, clingo.Symbol | None], Grasp] = {}  # each grasp term read once
         self.atoms = 0  # ground atoms over all batches so far (benchmarks)
         self.expanded = 0  # states expanded so far
 
-    def _step(self, symbol: clingo.Symbol) -> Step:
-        step = self.steps.get(symbol)
+    def _step(self, instance: str) -> Step:
+        step = self.steps.get(instance)
         if step is None:
-            step = self.steps[symbol] = Step.from_symbol(symbol, self.order.get(symbol.name.upper()))
+            symbol = clingo.parse_term(instance)
+            step = self.steps[instance] = Step.from_symbol(symbol, self.order.get(symbol.name.upper()))
         return step
 
     def _grasp(self, term: clingo.Symbol, lay: clingo.Symbol | None = None) -> Grasp:
@@ -152,34 +153,40 @@ class Transitions:
         ctl = clingo.Control(["--warn=none"])
         ctl.add("base", [], self.program + ("report_grasps.\n" if grasps else "") + facts)
         ctl.ground([("base", [])])
-        changes: list[dict[clingo.Symbol, dict[int, int]]] = [{} for _ in batch]
-        found: dict[tuple[int, clingo.Symbol], dict[str, list]] = {}
+        changes: list[dict[str, dict[int, int]]] = [{} for _ in batch]  # instance -> its relinks
+        found: dict[tuple[int, str], dict[str, list]] = {}
         with ctl.solve(yield_=True) as handle:
             for model in handle:  # stratified: exactly one answer
                 for atom in model.symbols(shown=True):
-                    name, args = atom.name, atom.arguments
-                    if name == "relink":
-                        changes[args[1].number].setdefault(args[0], {})[args[2].number] = args[3].number
-                    elif name == "successor":
-                        changes[args[1].number].setdefault(args[0], {})
+                    # relink(S,A,B,O) and successor(S,O) are many: read from their text (one call
+                    # into clingo each instead of one per argument).
+                    text = str(atom)
+                    if text.startswith("relink("):
+                        s, a, b, o = text[7:-1].split(",", 3)
+                        changes[int(s)].setdefault(o, {})[int(a)] = int(b)
+                    elif text.startswith("successor("):
+                        s, o = text[10:-1].split(",", 1)
+                        changes[int(s)].setdefault(o, {})
                     else:  # grasp(O,S,G), co_grasp(O,S,G), lay(O,S,From,Onto,Sign)
-                        terms = found.setdefault((args[1].number, args[0]), {"grasp": [], "co_grasp": [], "lay": []})
-                        terms[name].append(atom)
+                        args = atom.arguments
+                        key = (args[1].number, str(args[0]))
+                        terms = found.setdefault(key, {"grasp": [], "co_grasp": [], "lay": []})
+                        terms[atom.name].append(atom)
         self.atoms += int(ctl.statistics["problem"]["lp"]["atoms"])
         self.expanded += len(batch)
         out = []
         for s, (path, instances) in enumerate(zip(batch, changes)):
             links = dict(zip((0, *path), (*path, 1)))
             successors = []
-            for symbol, relinks in instances.items():
+            for instance, relinks in instances.items():
                 new = links | relinks
                 node, walk = new[0], []
                 while node != 1:
                     walk.append(node)
                     node = new[node]
-                step = self._step(symbol)
+                step = self._step(instance)
                 if grasps:
-                    step = self._with_grasps(step, found.get((s, symbol)))
+                    step = self._with_grasps(step, found.get((s, instance)))
                 successors.append((step, tuple(walk)))
             successors.sort(key=lambda pair: pair[0].sort_key)
             out.append(successors)
