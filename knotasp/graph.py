@@ -1,7 +1,7 @@
 """The crossing-state graph: states reachable by the allowed operations.
 
 States are explored breadth-first with their original labels, one clingo
-call per level (or per batch of a few thousand states) that gives every
+call per batch of states of a level (``BATCH_STATES``) that gives every
 successor of every state of it (:class:`knotasp.solver.Transitions`);
 identical successors are merged before the next level. The graph shown to users
 merges the states that the chosen identity calls the same and counts

@@ -11,16 +11,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cache
-from importlib import resources
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import clingo
+
+from knotasp import encodings
 
 if TYPE_CHECKING:
     from knotasp.grasps import Grasp
 
 DEFAULT_OPS = ("UO_I", "UO_II", "UO_IV")
 ENDS = ("left", "right")
+# The encodings are package data next to their __init__ (importlib.resources would cost an import).
+ENCODINGS = Path(encodings.__file__).parent
 UNKNOWN_ORDER = 99  # operations a user's file adds without declaring operation/3 come last
 
 
@@ -50,7 +54,7 @@ def declared_operations(text: str, encoding: str = "") -> list[Operation]:
 @cache
 def operations() -> dict[str, Operation]:
     """The built-in operations: every file in ``encodings/operations/``, in successor order."""
-    folder = resources.files("knotasp.encodings").joinpath("operations")
+    folder = ENCODINGS / "operations"
     found = [
         op
         for f in folder.iterdir()

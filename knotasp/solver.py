@@ -19,24 +19,23 @@ from collections.abc import Callable, Iterable, Sequence
 from contextlib import suppress
 from dataclasses import dataclass, replace
 from functools import cache
-from importlib import resources
 from pathlib import Path
 
 import clingo
-import clingo.ast
 
 from knotasp.grasps import Grasp, rank
 from knotasp.notation import Passage, State
-from knotasp.operations import Step, declared_operations, operations
+from knotasp.operations import ENCODINGS, Step, declared_operations, operations
 
 TRANSITION = ("state.lp", "faces.lp", "grasps.lp", "transition.lp")
 Codes = tuple[int, ...]  # a state's passages as node codes, from E_l to E_r (ends left out)
-BATCH_STATES = 2000  # states grounded together in one clingo call (more costs memory, not time)
+BATCH_STATES = 100  # states grounded together in one clingo call: more saves no time and costs memory
+# (clingo keeps every symbol it ever made, and each state id in a batch makes its own)
 
 
 @cache
 def encoding_text(name: str) -> str:
-    return resources.files("knotasp.encodings").joinpath(name).read_text()
+    return (ENCODINGS / name).read_text()
 
 
 @dataclass(frozen=True)
@@ -78,6 +77,8 @@ def user_encoding(path: str) -> str:
         text = Path(path).read_text()
     except OSError as error:
         raise EncodingError(f"cannot read encoding {path}: {error.strerror}") from None
+    import clingo.ast  # only for users' files: the shipped program needs no parser of its own
+
     try:
         clingo.ast.parse_string(text, lambda _: None, logger=lambda _code, _msg: None)
     except RuntimeError:
