@@ -44,17 +44,39 @@ class Explored:
 
     def coreachable(self, goals: Iterable[State]) -> set[State]:
         """States from which some goal can be reached."""
+        return set(self._distances(goals, self._predecessors()))
+
+    def _predecessors(self) -> dict[State, set[State]]:
         back: dict[State, set[State]] = {}
-        for _, a, b in self.edges():
-            back.setdefault(b, set()).add(a)
-        seen = set(goals)
-        queue = deque(seen)
+        for a, out in self.successors.items():
+            for _, b in out:
+                back.setdefault(b, set()).add(a)
+        return back
+
+    @staticmethod
+    def _distances(
+        sources: Iterable[State], neighbours: dict[State, set[State]], limit: int | None = None
+    ) -> dict[State, int]:
+        """Steps from the nearest source along ``neighbours``, up to ``limit``."""
+        dist = dict.fromkeys(sources, 0)
+        queue = deque(dist)
         while queue:
-            for pred in back.get(queue.popleft(), ()):
-                if pred not in seen:
-                    seen.add(pred)
-                    queue.append(pred)
-        return seen
+            state = queue.popleft()
+            if limit is not None and dist[state] >= limit:
+                continue
+            for other in neighbours.get(state, ()):
+                if other not in dist:
+                    dist[other] = dist[state] + 1
+                    queue.append(other)
+        return dist
+
+    def within(self, goals: Iterable[State], horizon: int) -> set[State]:
+        """The states a plan of at most ``horizon`` steps from the start to a goal can visit:
+        those whose distance from the start plus their distance to a goal is at most ``horizon``."""
+        forward = {a: {b for _, b in out} for a, out in self.successors.items()}
+        start = self._distances([self.start], forward, horizon)
+        goal = self._distances(goals, self._predecessors(), horizon)
+        return {s for s, d in start.items() if s in goal and d + goal[s] <= horizon}
 
 
 def explore(

@@ -89,7 +89,8 @@ def solve(
     graph = build_graph(explored, goals, problem.identity, problem.count, problem.knotting)
     result = Result(problem, graph, explored)
     if with_plans:
-        edges = explored.edges(explored.coreachable(goals))
+        # The planning frame grounds only the states a plan within the horizon can visit.
+        edges = explored.edges(explored.within(goals, problem.horizon))
         if problem.best:  # the cheapest plan is chosen over the grasps of every step
             edges = _grasped(edges, setting, search_start)
             if problem.knotting:  # grasps are chosen for the CO steps that will be executed

@@ -1,0 +1,54 @@
+"""Exploring and planning on graphs of many states: batches, limits, and the planning frame's restriction."""
+
+import pytest
+
+from knotasp.cli import main
+from knotasp.examples import resolve_state
+from knotasp.graph import explore
+from knotasp.notation import parse_state
+from knotasp.random_states import random_state
+from knotasp.solver import Setting, plans, successors
+
+EMPTY = parse_state("")
+ALL_OPS = Setting(("UO_I", "UO_II", "UO_IV", "AO_III"))
+
+
+def steps(found) -> list[list[str]]:
+    return [[str(s) for s in p.steps] for p in found]
+
+
+@pytest.mark.parametrize("batch", [1, 7, 100])
+def test_the_batch_size_changes_nothing(batch):
+    state = random_state(8, 1)
+    whole = explore(state, ALL_OPS)
+    assert len(whole.successors) == 395  # as the plain-Python search of benchmarks/planner.py finds
+    batched = explore(state, ALL_OPS, batch_states=batch)
+    assert {s: [(str(step), b) for step, b in out] for s, out in batched.successors.items()} == {
+        s: [(str(step), b) for step, b in out] for s, out in whole.successors.items()
+    }
+
+
+def test_a_batch_gives_each_state_the_successors_it_has_alone():
+    state = random_state(8, 2)
+    explored = explore(state, ALL_OPS)
+    for source in list(explored.successors)[:20]:
+        alone = [(str(step), b) for step, b in successors(source, ALL_OPS)]
+        assert [(str(step), b) for step, b in explored.successors[source]] == alone
+
+
+@pytest.mark.parametrize("horizon", [2, 3, 4, 5, 8])
+def test_the_planning_frame_over_the_states_within_the_horizon_finds_every_plan(horizon):
+    start = resolve_state("fig1")
+    explored = explore(start, Setting(("UO_I", "UO_II", "UO_IV", "AO_III")))
+    goals = {EMPTY}
+    within = explored.within(goals, horizon)
+    assert within < explored.coreachable(goals) or horizon >= 8
+    every = plans(explored.edges(explored.coreachable(goals)), start, goals, horizon)
+    assert steps(plans(explored.edges(within), start, goals, horizon)) == steps(every)
+    assert every or horizon < 3
+
+
+def test_max_states_stops_with_one_line(capsys):
+    assert main(["graph", "fig1", "--max-states", "5"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "more than 5 states are reachable" in err and "--max-states" in err
