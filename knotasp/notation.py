@@ -47,6 +47,16 @@ class State:
 
     passages: tuple[Passage, ...]
 
+    def __hash__(self) -> int:
+        # Computed once: states are keys of every graph and plan table, and hashing
+        # the passages one by one each time cost more than the search on big graphs.
+        try:
+            return self.__dict__["_hash"]
+        except KeyError:
+            value = hash(self.passages)
+            object.__setattr__(self, "_hash", value)
+            return value
+
     def __len__(self) -> int:
         return len(self.passages)
 

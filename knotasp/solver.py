@@ -263,8 +263,10 @@ def _plan_control(edges: Sequence[Edge], start: State, goals: set[State], best: 
 def _read_plan(model: clingo.Model, edges: Sequence[Edge], start: State) -> Plan:
     chosen, used, changes, type_a = [], {}, 0, 0
     for atom in model.symbols(shown=True):
-        if atom.name == "occ":
-            chosen.append((atom.arguments[1].number, atom.arguments[0].number))
+        text = str(atom)  # occ(E,T) are many: read from the text, one call into clingo each
+        if text.startswith("occ("):
+            e, t = text[4:-1].split(",")
+            chosen.append((int(t), int(e)))
         elif atom.name == "use":  # use(g(E,K),T)
             used[atom.arguments[1].number] = atom.arguments[0].arguments[1].number
         elif atom.name == "side_change":
