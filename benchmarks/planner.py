@@ -116,8 +116,17 @@ def graph_case(n: int, seed: int, max_states: int) -> dict:
     started = time.perf_counter()
     try:
         result = solve(Problem(state, EMPTY, Setting(ALL_OPS), "labels", "pairs", max_states=max_states), False)
-    except GraphTooLarge:
-        return {"n": n, "seed": seed, "over": max_states}
+    except GraphTooLarge as stopped:  # the rate and size over the states expanded before the limit
+        part = stopped.explored
+        return {
+            "n": n,
+            "seed": seed,
+            "over": max_states,
+            "expanded": part.expanded,
+            "states_per_s": part.expanded / (time.perf_counter() - started),
+            "atoms_per_state": part.atoms / part.expanded,
+            "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        }
     asp_s = time.perf_counter() - started
     started = time.perf_counter()
     plain_states, plain_pairs = plain_graph(state, ALL_OPS)
@@ -209,8 +218,12 @@ def all_ops_table(seeds: int, max_crossings: int, max_states: int) -> None:
         for seed in range(seeds):
             command = [sys.executable, __file__, "--case", str(n), str(seed), "--max-states", str(max_states)]
             row = json.loads(subprocess.run(command, capture_output=True, text=True, check=True).stdout)
-            if "over" in row:
-                print(f"| {n} | {seed} | > {row['over']} | | | | | | | | |", flush=True)
+            if "over" in row:  # stopped at the limit: the rate over the states expanded until then
+                print(
+                    f"| {n} | {seed} | > {row['over']} ({row['expanded']} expanded) | | | | "
+                    f"{row['states_per_s']:.0f} | {row['atoms_per_state']:.0f} | {row['peak_mib']:.0f} | | |",
+                    flush=True,
+                )
                 continue
             print(
                 f"| {n} | {seed} | {row['states']} | {row['pairs']} | {'yes' if row['identical'] else 'NO'} | "

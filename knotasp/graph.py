@@ -22,7 +22,11 @@ from knotasp.solver import BATCH_STATES, Codes, Decoder, Edge, Setting, Transiti
 
 
 class GraphTooLarge(RuntimeError):
-    """Exploration stopped at the state limit."""
+    """Exploration stopped at the state limit; ``explored`` holds what was expanded so far."""
+
+    def __init__(self, message: str, explored: Explored):
+        super().__init__(message)
+        self.explored = explored
 
 
 @dataclass
@@ -106,9 +110,11 @@ def explore(
                     state = seen.get(new)
                     if state is None:
                         if len(seen) >= max_states:
+                            explored.atoms, explored.expanded = program.atoms, program.expanded
                             raise GraphTooLarge(
                                 f"more than {max_states} states are reachable from {start.ascii()} "
-                                f"({len(explored.successors)} expanded); raise --max-states or restrict --ops"
+                                f"({len(explored.successors)} expanded); raise --max-states or restrict --ops",
+                                explored,
                             )
                         state = seen[new] = decode(new)
                         following.append(new)
