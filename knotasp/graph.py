@@ -1,7 +1,9 @@
 """The crossing-state graph: states reachable by the allowed operations.
 
 States are explored breadth-first with their original labels, one clingo
-call per state (:func:`knotasp.solver.successors`). The graph shown to users
+call per batch of states of a level (``BATCH_STATES``) that gives every
+successor of every state of it (:class:`knotasp.solver.Transitions`);
+identical successors are merged before the next level. The graph shown to users
 merges the states that the chosen identity calls the same and counts
 transitions as ``(from, to)`` pairs or ``(from, type, to)`` triples; states are
 numbered as in crossing-states.md §4.
@@ -16,11 +18,15 @@ from dataclasses import dataclass, field
 from knotasp.identity import Key, identity_key
 from knotasp.notation import State
 from knotasp.operations import Step
-from knotasp.solver import Edge, Setting, successors
+from knotasp.solver import BATCH_STATES, Codes, Decoder, Edge, Setting, Transitions, codes, signs_of
 
 
 class GraphTooLarge(RuntimeError):
-    """Exploration stopped at the state limit."""
+    """Exploration stopped at the state limit; ``explored`` holds what was expanded so far."""
+
+    def __init__(self, message: str, explored: Explored):
+        super().__init__(message)
+        self.explored = explored
 
 
 @dataclass
@@ -29,6 +35,8 @@ class Explored:
 
     start: State
     successors: dict[State, list[tuple[Step, State]]] = field(default_factory=dict)
+    atoms: int = 0  # ground atoms of the transition program over all batches
+    expanded: int = 0  # states grounded (atoms / expanded: atoms a state)
 
     def edges(self, keep: set[State] | None = None) -> list[Edge]:
         return [
@@ -40,17 +48,39 @@ class Explored:
 
     def coreachable(self, goals: Iterable[State]) -> set[State]:
         """States from which some goal can be reached."""
+        return set(self._distances(goals, self._predecessors()))
+
+    def _predecessors(self) -> dict[State, set[State]]:
         back: dict[State, set[State]] = {}
-        for _, a, b in self.edges():
-            back.setdefault(b, set()).add(a)
-        seen = set(goals)
-        queue = deque(seen)
+        for a, out in self.successors.items():
+            for _, b in out:
+                back.setdefault(b, set()).add(a)
+        return back
+
+    @staticmethod
+    def _distances(
+        sources: Iterable[State], neighbours: dict[State, set[State]], limit: int | None = None
+    ) -> dict[State, int]:
+        """Steps from the nearest source along ``neighbours``, up to ``limit``."""
+        dist = dict.fromkeys(sources, 0)
+        queue = deque(dist)
         while queue:
-            for pred in back.get(queue.popleft(), ()):
-                if pred not in seen:
-                    seen.add(pred)
-                    queue.append(pred)
-        return seen
+            state = queue.popleft()
+            if limit is not None and dist[state] >= limit:
+                continue
+            for other in neighbours.get(state, ()):
+                if other not in dist:
+                    dist[other] = dist[state] + 1
+                    queue.append(other)
+        return dist
+
+    def within(self, goals: Iterable[State], horizon: int) -> set[State]:
+        """The states a plan of at most ``horizon`` steps from the start to a goal can visit:
+        those whose distance from the start plus their distance to a goal is at most ``horizon``."""
+        forward = {a: {b for _, b in out} for a, out in self.successors.items()}
+        start = self._distances([self.start], forward, horizon)
+        goal = self._distances(goals, self._predecessors(), horizon)
+        return {s for s, d in start.items() if s in goal and d + goal[s] <= horizon}
 
 
 def explore(
@@ -58,23 +88,42 @@ def explore(
     setting: Setting,
     max_states: int = 100_000,
     progress: Callable[[int, int], None] | None = None,
+    batch_states: int = BATCH_STATES,
+    grasps: bool = False,
 ) -> Explored:
-    """Breadth-first search of every state reachable from ``start``."""
+    """Breadth-first search of every state reachable from ``start``, a level (or batch) per clingo call.
+
+    With ``grasps``, every step carries its grasps (the planner asks for them only for plan steps).
+    """
     explored = Explored(start)
-    seen, queue = {start}, deque([start])
-    while queue:
-        state = queue.popleft()
-        explored.successors[state] = successors(state, setting)
-        for _, successor in explored.successors[state]:
-            if successor not in seen:
-                if len(seen) >= max_states:
-                    raise GraphTooLarge(
-                        f"more than {max_states} states reachable; raise --max-states or restrict --ops"
-                    )
-                seen.add(successor)
-                queue.append(successor)
-        if progress:
-            progress(len(explored.successors), len(seen))
+    signs = signs_of(start)
+    program, decode = Transitions(setting, signs), Decoder(signs)
+    seen: dict[Codes, State] = {codes(start): start}
+    frontier = [codes(start)]
+    while frontier:
+        following: list[Codes] = []
+        for first in range(0, len(frontier), batch_states):
+            batch = frontier[first : first + batch_states]
+            for path, found in zip(batch, program.expand(batch, grasps)):
+                out = []
+                for step, new in found:
+                    state = seen.get(new)
+                    if state is None:
+                        if len(seen) >= max_states:
+                            explored.atoms, explored.expanded = program.atoms, program.expanded
+                            raise GraphTooLarge(
+                                f"more than {max_states} states are reachable from {start.ascii()} "
+                                f"({len(explored.successors)} expanded); raise --max-states or restrict --ops",
+                                explored,
+                            )
+                        state = seen[new] = decode(new)
+                        following.append(new)
+                    out.append((step, state))
+                explored.successors[seen[path]] = out
+            if progress:
+                progress(len(explored.successors), len(seen))
+        frontier = following
+    explored.atoms, explored.expanded = program.atoms, program.expanded
     return explored
 
 
@@ -95,12 +144,17 @@ class Graph:
     states: list[State] = field(default_factory=list)
     transitions: list[Transition] = field(default_factory=list)
     index: dict[Key, int] = field(default_factory=dict)
+    # The key of every explored state kept, computed once (reports look states up often).
+    keys: dict[State, Key] = field(default_factory=dict, repr=False)
 
     def name(self, i: int) -> str:
         return f"S{i + self.first_number}"
 
     def find(self, state: State) -> int | None:
-        return self.index.get(identity_key(state, self.identity))
+        key = self.keys.get(state)
+        if key is None:
+            key = self.keys[state] = identity_key(state, self.identity)
+        return self.index.get(key)
 
     def name_of(self, state: State) -> str:
         i = self.find(state)
@@ -116,37 +170,34 @@ def build_graph(explored: Explored, goals: set[State], identity: str, count: str
     operations and ordered by the crossings they create.
     """
     keep = explored.coreachable(goals)
-
-    def key(state: State) -> Key:
-        return identity_key(state, identity)
+    keys = {state: identity_key(state, identity) for state in explored.successors if state in keep}
 
     # Class edges: the first member's own transitions first, so that numbering
     # follows the state that was reached first, then those of other members.
     members: dict[Key, list[State]] = {}
-    for state in explored.successors:
-        if state in keep:
-            members.setdefault(key(state), []).append(state)
+    for state, k in keys.items():
+        members.setdefault(k, []).append(state)
     out: dict[Key, list[tuple[Step, Key]]] = {k: [] for k in members}
     for k, states in members.items():
         for state in states:
             for step, succ in explored.successors[state]:
-                if succ in keep and key(succ) != k:
+                if succ in keep and (ks := keys[succ]) != k:
                     if knotting:
-                        out[key(succ)].append((step.inverted(), k))
+                        out[ks].append((step.inverted(), k))
                     else:
-                        out[k].append((step, key(succ)))
+                        out[k].append((step, ks))
     if knotting:
-        root = key(next(g for g in goals if g in keep))
+        root = keys[next(g for g in goals if g in keep)]
 
         def order(edge: tuple[Step, Key]) -> tuple:
             return (edge[0].crossings, edge[0].sort_key)
     else:
-        root = key(explored.start)
+        root = keys[explored.start]
 
         def order(edge: tuple[Step, Key]) -> tuple:
             return edge[0].sort_key
 
-    graph = Graph(identity, count, first_number=0 if knotting else 1)
+    graph = Graph(identity, count, first_number=0 if knotting else 1, keys=keys)
     graph.index[root] = 0
     graph.states.append(members[root][0])
     queue, counted = deque([root]), set()
