@@ -11,7 +11,6 @@ from collections.abc import Callable, Sequence
 
 from knotasp.examples import LIBRARY, resolve_state
 from knotasp.graph import GraphTooLarge
-from knotasp.graph_picture import PictureError, render
 from knotasp.identity import COUNTS, IDENTITIES
 from knotasp.notation import NotationError
 from knotasp.operations import DEFAULT_OPS, OperationError, parse_ops
@@ -133,6 +132,8 @@ def _run_planning(args: argparse.Namespace) -> int:
             f.write(to_dot(result.graph))
     for path in (args.png, args.svg):
         if path:
+            from knotasp.graph_picture import render  # matplotlib and numpy: only for pictures
+
             render(result.graph, path, plan, progress)
     if sys.stderr.isatty():
         print("\r\033[K", end="", file=sys.stderr)
@@ -192,9 +193,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
     except (UsageError, NotationError, OperationError, EncodingError, argparse.ArgumentTypeError) as error:
-        print(f"knotasp: error: {error}", file=sys.stderr)
-        return 2
-    except PictureError as error:
         print(f"knotasp: error: {error}", file=sys.stderr)
         return 2
     except (NoPlan, GraphTooLarge) as error:

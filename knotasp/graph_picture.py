@@ -19,6 +19,7 @@ from knotasp.graph import Graph
 from knotasp.layers import layout
 from knotasp.notation import State
 from knotasp.solver import Plan
+from knotasp.usage import UsageError
 
 HIGHLIGHT = "#d62728"
 EDGE = "#555555"
@@ -29,8 +30,8 @@ LABEL_AT = 0.4  # an edge's label stands this far along it from its source (the 
 DPI = 110
 
 
-class PictureError(RuntimeError):
-    """The picture could not be made (missing matplotlib, unknown format)."""
+class PictureError(UsageError):
+    """The picture could not be made (missing matplotlib, unknown format): reported as bad input."""
 
 
 def _drawing(state: State):

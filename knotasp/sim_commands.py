@@ -88,6 +88,7 @@ def layable(text: str) -> State:
 
 def simulator() -> None:
     """Fail early, in one line, where the ``sim`` extra or the EGL driver is missing."""
+    os.environ.setdefault("MUJOCO_GL", "egl")  # read when mujoco is imported: set before it
     try:
         import cv2  # noqa: F401
         import mujoco  # noqa: F401
@@ -97,7 +98,6 @@ def simulator() -> None:
         raise UsageError(
             f"this command needs the simulator extras ({error.name} is missing): pip install 'knotasp[sim]'"
         ) from None
-    os.environ.setdefault("MUJOCO_GL", "egl")
     if os.environ["MUJOCO_GL"] == "egl" and ctypes.util.find_library("EGL") is None:
         raise UsageError(f"offscreen rendering needs the EGL driver (MUJOCO_GL=egl): apt-get install {EGL_PACKAGES}")
 
@@ -182,6 +182,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     output(args.video, (".gif", ".mp4"), "videos")
     state = layable(args.state)
     ops = parse_ops(args.ops) if args.ops else ("UO_IV",)
+    if args.mode == "tie" and (args.fix_left or args.fix_right):
+        raise UsageError("--fix-left and --fix-right are ravel options: a tie moves the right end; E_l is clamped")
     simulator()
     from knotasp.runners.demos import simulate
 

@@ -185,6 +185,7 @@ def simulate(
     params = params or WorldParams()
     fixed = tuple(end for end, on in (("left", fix_left), ("right", fix_right)) if on)
     start, goal, setting, identity = setup(mode, state, fixed, ops)
+    plan = right_end_first(solve(Problem(start, goal, setting, identity=identity)).plans)  # NoPlan: before any world
     world = ArmWorld(params)
     drawing = straight_rope(params) if mode == "tie" else draw_curve(start, length=params.length, radius=params.radius)
     world.lay(placed(drawing, seed, variation, params), settle=1.0)
@@ -195,8 +196,7 @@ def simulate(
     stopped: Stopped | None = None
     try:
         with stoppable(max_wall):
-            plans = solve(Problem(start, goal, setting, identity=identity)).plans
-            result = runner.run(right_end_first(plans))
+            result = runner.run(plan)
     except Stopped as stop:
         stopped, result = stop, getattr(runner, "result", RunResult(False, None))
         result.message = f"stopped: {stop.reason}"
