@@ -36,7 +36,7 @@ class Observation:
     passage_arcs: tuple[float, ...] = ()  # arc length (m) of the i-th passage of ``state``
     heights: np.ndarray | None = None  # (k,) rope top surface above the table along ``line`` (depth image), m
     skeleton: np.ndarray | None = None  # (m, 3) every centre-line pixel seen: table x, y and rope top height
-    touching: bool = False  # read only after freeing a rope end that touches a strand (see _untouch)
+    touching: bool = False  # inferred where the plain eye was unsure: a touching end freed, or the one candidate
     out_of_view: bool = False  # some rope reaches the edge of the image: part of it is not seen
 
     @cached_property
@@ -127,15 +127,14 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
     try:
         traced = eye.trace_rope(rgb, depth, camera)
     except eye.Ambiguous as why:
+        # Either way the reading is inferred, not seen: ``touching`` (the runner lets it decide a
+        # step only as the plan's prediction, never the goal).
+        ambiguous, touching = (str(why),), True
         fit = hypotheses.only_fit(hypotheses.readings(rgb, depth, camera), candidates) if candidates else None
-        if fit is not None:
-            traced = fit
-        else:
-            ambiguous, touching = (str(why),), True
-            try:
-                traced = eye.trace_rope(rgb, depth, camera, _untouch)
-            except eye.Ambiguous:
-                return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
+        try:
+            traced = fit if fit is not None else eye.trace_rope(rgb, depth, camera, _untouch)
+        except eye.Ambiguous:
+            return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
     line, heights, marks = _polyline(traced)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
     arc = arc_length(line)

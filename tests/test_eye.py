@@ -64,7 +64,8 @@ def test_the_runner_observes_such_a_view_with_the_line_to_grasp_on(name: str) ->
     plain = observe(rgb, depth, camera)
     assert plain.state is None or plain.touching  # without candidates: unsure, or a guess flagged as one
     seen = observe(rgb, depth, camera, expected(previous))
-    assert seen.state is not None and seen.state.relabelled() == truth.relabelled() and not seen.touching
+    assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
+    assert seen.touching  # inferred, not seen: it may decide a step only as the plan's prediction
     assert len(seen.passage_arcs) == len(seen.state) and seen.length > 0.5  # a line to grasp on
 
 
