@@ -57,6 +57,35 @@ def seconds(text: str) -> float:
     return value
 
 
+FAULT_KINDS = ("slip", "drop-frame", "depth-burst", "unreachable")  # as runners/faults.py (no simulator import here)
+
+
+def fault_kinds(text: str) -> tuple[str, ...]:
+    kinds = tuple(dict.fromkeys(k.strip() for k in text.split(",") if k.strip()))
+    unknown = [k for k in kinds if k not in FAULT_KINDS]
+    if unknown or not kinds:
+        got = f"unknown fault {unknown[0]!r}" if unknown else f"no fault in {text!r}"
+        raise argparse.ArgumentTypeError(f"{got}: the faults are {', '.join(FAULT_KINDS)}")
+    return kinds
+
+
+def rate(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected faults per step, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"a fault rate is more than 0 per step, got {text}")
+    return value
+
+
+def add_fault_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--faults", type=fault_kinds, default=(), metavar="KINDS",
+                        help=f"inject hardware faults (comma-separated: {','.join(FAULT_KINDS)})")  # fmt: skip
+    parser.add_argument("--fault-rate", type=rate, default=1.0, metavar="R",
+                        help="expected faults of each kind per plan step (default 1)")  # fmt: skip
+
+
 def output(path: str | None, suffixes: tuple[str, ...], what: str) -> None:
     """Refuse an output path whose suffix the command does not write or whose folder is missing or read-only."""
     if path is None:
@@ -125,6 +154,7 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     simulate.add_argument("--video", metavar="FILE", help="save the camera view as .mp4 or .gif")
     simulate.add_argument("--json", action="store_true", help="print one JSON object")
     simulate.add_argument("--max-wall", type=seconds, metavar="SECONDS", help="stop the run after this long")
+    add_fault_options(simulate)
     trials = sub.add_parser("trials", help="success rates of simulated demos over seeded random ropes")
     trials.add_argument("mode", choices=("ravel", "tie", "convert"), help="the demo")
     trials.add_argument("knot", help="knot to ravel or tie (library name or state); comma-separated for several")
@@ -139,6 +169,7 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     trials.add_argument("--plot", metavar="FILE", help="success rate per knot with its 95%% interval (.png/.svg)")
     trials.add_argument("--videos", metavar="DIR", help="save every trial's camera view in DIR")
     trials.add_argument("--max-wall", type=seconds, metavar="SECONDS", help="stop (and fail) a trial after this long")
+    add_fault_options(trials)
 
 
 def run_draw(args: argparse.Namespace) -> int:
@@ -191,7 +222,7 @@ def run_simulate(args: argparse.Namespace) -> int:
 
     report = simulate(
         args.mode, state, args.fix_left, args.seed, args.video, show, ops=ops, fix_right=args.fix_right,
-        max_wall=args.max_wall,
+        max_wall=args.max_wall, faults=args.faults, fault_rate=args.fault_rate,
     )  # fmt: skip
     if args.json:
         print(json.dumps(report, indent=1))
@@ -205,6 +236,9 @@ def run_simulate(args: argparse.Namespace) -> int:
             f"true {report['true_final']}; {report['retries']} retries, {report['replans']} re-plans, "
             f"{report['sim_seconds']:.0f} s simulated in {report['wall_seconds']:.0f} s"
         )
+        for kind in args.faults:
+            f = report["faults"][kind]
+            print(f"{kind}: {f['injected']} injected, {f['detected']} detected, {f['recovered']} recovered")
         if args.video:
             print(f"video: {args.video}")
     if report["stopped"]:
@@ -245,7 +279,8 @@ def run_trials(args: argparse.Namespace) -> int:
     from knotasp.runners.trials import TrialSpec, run
 
     seeds = range(args.first_seed, args.first_seed + args.trials)
-    specs = [TrialSpec(args.mode, k, s, video_dir=args.videos, max_wall=args.max_wall) for k in knots for s in seeds]
+    specs = [TrialSpec(args.mode, k, s, video_dir=args.videos, max_wall=args.max_wall, faults=args.faults,
+                       fault_rate=args.fault_rate) for k in knots for s in seeds]  # fmt: skip
     log = TrialLog(args.json, args.csv)
     status = 0
     try:
@@ -273,6 +308,9 @@ def run_trials(args: argparse.Namespace) -> int:
             f"seeds {seeds[0]}-{seeds[-1]}{' (held out)' if s['held_out'] else ''}"
             + (f"; failed {s['failed_seeds']}" if s["failed_seeds"] else "")
         )
+        for kind in args.faults:
+            f = s["faults"][kind]
+            print(f"  {kind}: {f['injected']} injected, {f['detected']} detected, {f['recovered']} recovered")
     if args.plot and log.reports:
         plot(log.reports, args.plot)
     return status

@@ -19,6 +19,7 @@ from dataclasses import replace
 import cv2
 import numpy as np
 from knotasp.runners.execute import Frame, Runner, RunResult
+from knotasp.runners.faults import Faults, FaultStop
 from knotasp.runners.interrupt import Stopped, stoppable
 from knotasp.runners.params import PARAMS, RunnerParams
 from knotasp.runners.rig import ArmWorld
@@ -137,6 +138,8 @@ def simulate(
     ops: tuple[str, ...] = ("UO_IV",),
     fix_right: bool = False,
     max_wall: float | None = None,
+    faults: tuple[str, ...] = (),
+    fault_rate: float = 1.0,
 ) -> dict:
     """Run a demo in the simulator and return the JSON report of ``knotasp simulate``.
 
@@ -147,6 +150,8 @@ def simulate(
     ``fix_right`` keeps the planner from moving E_r (it is not clamped in the world).  ``ops``
     are the operations the planner may use.  Stopped by Ctrl-C, SIGTERM or after ``max_wall``
     seconds, the run still reports (and films) what it did so far, with ``stopped`` saying why.
+    ``faults`` (kinds of :mod:`runners.faults`) are injected at ``fault_rate`` per plan step,
+    seeded by ``seed``; the report's ``faults`` says how many were injected, noticed and got past.
     """
     from knotasp.planner import Problem, solve
 
@@ -154,7 +159,7 @@ def simulate(
     params = params or WorldParams()
     fixed = tuple(end for end, on in (("left", fix_left), ("right", fix_right)) if on)
     start, goal, setting, identity = setup(mode, state, fixed, ops)
-    world = ArmWorld(params)
+    world = ArmWorld(params, Faults(faults, fault_rate, seed))
     drawing = straight_rope(params) if mode == "tie" else draw_curve(start, length=params.length, radius=params.radius)
     world.lay(noisy(drawing, seed), settle=1.0)
     # Re-planning starts from a perceived state, whose labels are only the order of appearance.
@@ -165,7 +170,11 @@ def simulate(
     try:
         with stoppable(max_wall):
             plans = solve(Problem(start, goal, setting, identity=identity)).plans
-            result = runner.run(right_end_first(plans))
+            try:
+                result = runner.run(right_end_first(plans))
+            except FaultStop as why:  # outside a step (a look between steps): the run ends here
+                result = getattr(runner, "result", RunResult(False, None))
+                result.message = str(why)
     except Stopped as stop:
         stopped, result = stop, getattr(runner, "result", RunResult(False, None))
         result.message = f"stopped: {stop.reason}"
@@ -185,6 +194,7 @@ def simulate(
         "sim_seconds": round(world.sim_seconds, 2),
         "wall_seconds": round(time.perf_counter() - wall, 2),
         "stopped": None if stopped is None else {"by": stopped.reason, "exit_status": stopped.exit_status},
+        "faults": world.faults.report(),
     }
 
 

@@ -156,8 +156,8 @@ class Runner:
             else:
                 move = technique.next_move(step, state, clear, Attempt(record.increments, shortening()))
                 record.retries += self.hand.carry(move, clear, obs)
-                if move.whole:  # remember where the end went, to draw it on from there
-                    put = move.put_down(clear)
+                if move.whole:  # remember where the end went (unless it slipped out), to draw it on from there
+                    put = None if self.hand.slipped else move.put_down(clear)
                 record.increments += 1
                 carried += p.increment
                 pulled += move.length
@@ -232,6 +232,7 @@ class Runner:
             step = plan.steps[k]
             caption = f"step {len(result.steps) + 1}: {step}"
             self.say(f"{caption} on {obs.state.ascii()}")
+            self.world.new_step()  # the fault schedule (runners/faults.py) counts in steps
             try:
                 record, obs = self.execute_step(step, plan.states[k], obs, caption, plan.states[k + 1])
             except StepFailed as why:

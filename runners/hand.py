@@ -6,6 +6,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from knotasp.runners.faults import Unreachable
 from knotasp.runners.observe import Observation
 from knotasp.runners.params import RunnerParams
 from knotasp.runners.rig import ArmWorld
@@ -14,31 +15,70 @@ from knotasp.runners.technique import Move, StepFailed
 
 @dataclass
 class Manipulator:
-    """Grasps where the camera saw the rope (never where the simulator has it), carries, lets go."""
+    """Grasps where the camera saw the rope (never where the simulator has it), carries, lets go.
+
+    Its sensors notice the faults of :mod:`runners.faults`: the controller's refusal of a target
+    (tried again from the parked posture, then beside it) and the grasp sensor read before letting
+    go (a rope that slipped out is grasped again and carried on; ``slipped`` says the last carry
+    did not get there after all)."""
 
     world: ArmWorld
     params: RunnerParams
     look: Callable[[str], Observation]  # one look at the rope after a missed grasp
     say: Callable[[str], None]
+    slipped: bool = False  # the rope slipped out of the hand during the last carry
+    refused: str | None = None  # why the controller refused the last grasp target, if it did
+
+    def __post_init__(self) -> None:
+        self.world.say = self.say  # the rig's camera check reports what it notices here
 
     def pick(self, xy: np.ndarray, top: float, along: np.ndarray) -> bool:
-        """Come down on the rope seen at ``xy`` with its top ``top`` m high, fingers ``along``."""
+        """Come down on the rope seen at ``xy`` with its top ``top`` m high, fingers ``along``;
+        a target the controller refuses is asked for once more from the parked posture (the
+        IK starts from another posture there)."""
         z = max(top - self.world.params.radius, self.world.params.radius)
-        return self.world.pick(xy, float(np.arctan2(along[1], along[0])), z)
+        self.refused = None
+        for again in (False, True):
+            try:
+                return self.world.pick(xy, float(np.arctan2(along[1], along[0])), z)
+            except Unreachable as why:
+                self.world.faults.notice("unreachable")
+                self.refused = str(why)
+                self.say(f"{why}; {'giving this grasp point up' if again else 'trying again from the park posture'}")
+                if not again:
+                    self.world.park()
+        return False
+
+    def _unheld(self) -> int:
+        """Read the grasp sensor at the end of a carry (1, counted as a retry, if the rope slipped out)."""
+        self.slipped = not self.world.holding()
+        if self.slipped:
+            self.world.faults.notice("slip")
+            self.say("grasp sensor: the rope slipped out of the hand on the way")
+        return int(self.slipped)
+
+    def _missed(self, failure: str) -> StepFailed:
+        if self.refused is not None:
+            return self.world.faults.stop("unreachable", f"{failure}: {self.refused}")
+        return StepFailed(failure)
 
     def drag(self, xy: np.ndarray, top: float, along: np.ndarray, shift: np.ndarray, failure: str) -> None:
         """Take the rope seen at ``xy`` (fingers ``along``) and drag it by ``shift`` on the table."""
         if not self.pick(xy, top, along):
-            raise StepFailed(failure)
+            raise self._missed(failure)
         self.world.carry([shift], lift=0.0)
+        self._unheld()
         self.world.let_go()
 
     def carry(self, move: Move, clear: Observation, now: Observation) -> int:
         """Grasp the rope at arc ``move.at`` of the ``clear`` view where it is seen ``now``, carry
-        it through ``move.path``, let go and rise; returns the grasps missed.
+        it through ``move.path``, let go and rise; returns the grasps missed (and slips).
 
         A miss means a pad came down on the rope and may have pushed it: the hand rises, looks again
-        and tries beside it along the rope (inwards only, at an end)."""
+        and tries beside it along the rope (inwards only, at an end).  A rope that slipped out on
+        the way (the grasp sensor: the controller stops the carry there) is looked at again,
+        grasped again where the hand lost it (the hand knows where it was) and carried on to where
+        the move meant to put it."""
         p = self.params
         at, path = move.at, move.path
         steps = (0.0, p.grasp_shift, -p.grasp_shift, 2 * p.grasp_shift, -2 * p.grasp_shift)
@@ -50,10 +90,11 @@ class Manipulator:
                 seen = self.look("after a missed grasp")
                 now = seen if seen.skeleton is not None and len(seen.skeleton) else now
             tangent = clear.tangent(at + shift, p.tangent_reach)
-            if self.pick(*now.snap(clear.point(at + shift)), tangent):
+            xy, top = now.snap(clear.point(at + shift))
+            if self.pick(xy, top, tangent):
                 break
         else:
-            raise StepFailed("the hand could not grasp the rope")
+            raise self._missed("the hand could not grasp the rope")
         turn = 0.0
         if move.heading is not None:
             heading = move.heading
@@ -63,6 +104,23 @@ class Manipulator:
             # along ``heading`` by as much, so that it goes where it was planned to.
             offset = clear.point(at) - clear.point(at + shift) + shift * heading
             path = [q + offset for q in path]
-        self.world.carry(path, lift=move.lift, turn=turn, glide=move.glide)
-        self.world.let_go()
-        return k
+        for regrasp in range(p.max_retries + 1):
+            self.world.carry(path, lift=move.lift, turn=turn, glide=move.glide)
+            if not self._unheld():
+                self.world.let_go()
+                return k + regrasp
+            lost = self.world.grip_position()[:2]  # where the hand was when the rope slipped out
+            self.world.let_go()
+            if regrasp == p.max_retries:
+                break
+            seen = self.look("after the rope slipped out of the hand")
+            if seen.skeleton is None or not len(seen.skeleton):
+                break
+            again, top = seen.snap(lost)
+            self.say("grasping it again where it slipped out and carrying it on")
+            if not self.pick(again, top, tangent):
+                break
+            targets = [xy + q for q in path]  # where the held point was to go, on the table
+            rest = targets[int(np.argmin([np.linalg.norm(t - again) for t in targets])) :]
+            path, xy = [t - again for t in rest], again
+        return k + regrasp + 1

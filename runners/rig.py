@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from knotasp.runners.faults import FRAME_CHECK, Faults, FrameCheck, Unreachable, unreadable
 from knotasp.runners.observe import Observation, observe
 from knotasp.sim.arm import GRIP, ArmController, ArmParams, Hand, arm_xml
 from knotasp.sim.world import ROPE, RopeWorld, WorldParams
@@ -16,7 +17,7 @@ SAFE = 0.06  # m above the rope for moves between grasps
 class ArmWorld(RopeWorld):
     """A :class:`RopeWorld` whose model also holds the arm and its grasp constraints."""
 
-    def __init__(self, params: WorldParams) -> None:
+    def __init__(self, params: WorldParams, faults: Faults | None = None, check: FrameCheck = FRAME_CHECK) -> None:
         self.arm_params = ArmParams(rope=ROPE, rope_vertices=params.vertices, rope_radius=params.radius)
         arm = arm_xml(self.arm_params)
         super().__init__(params, (arm.worldbody,), (arm.actuator,), arm.sections())
@@ -24,6 +25,9 @@ class ArmWorld(RopeWorld):
         self.controller = ArmController(self.model, self.data, step_fn=self._step)
         self.hand = Hand(self.arm_params)
         self.controller.reset(self.arm_params.park)
+        self.faults = faults or Faults()  # none injected by default; the counts of noticed ones are kept
+        self.check = check
+        self.say = lambda text: None  # where the rig's own sensors report what they noticed
 
     def _step(self) -> None:
         mujoco.mj_step(self.model, self.data)
@@ -46,12 +50,34 @@ class ArmWorld(RopeWorld):
     def park(self) -> None:
         self.controller.move_joints(self.arm_params.park, joint_speed=1.5)
 
+    def new_step(self) -> None:
+        """A plan step starts (the fault schedule counts in steps)."""
+        self.faults.new_step()
+
+    def picture(self) -> tuple[np.ndarray, np.ndarray]:
+        """What the camera returns: the rendered frame, or a spoiled one when a fault strikes."""
+        rgb, depth = self.render()
+        if self.faults.strike("drop-frame"):
+            rgb, depth = self.faults.spoil_frame(rgb, depth)
+        elif self.faults.strike("depth-burst"):  # a dropped frame has no depth to spoil: the next one
+            depth = self.faults.burst(depth)
+        return rgb, depth
+
     def look(self, settle: float = 0.6) -> tuple[Observation, np.ndarray]:
-        """Park the arm (it hides the rope), let the rope come to rest, take a picture."""
+        """Park the arm (it hides the rope), let the rope come to rest, take a picture; one the
+        camera spoiled (:func:`unreadable`: from the pixels alone) is taken again."""
         self.park()
         self.controller.hold(settle)
-        rgb, depth = self.render()
-        return observe(rgb, depth, self.camera), rgb
+        for _ in range(self.check.reshoots + 1):
+            rgb, depth = self.picture()
+            spoiled = unreadable(rgb, depth, float(self.camera.position[2]), self.check)
+            if spoiled is None:
+                return observe(rgb, depth, self.camera), rgb
+            kind, why = spoiled
+            self.faults.notice(kind)
+            self.say(f"unreadable frame ({why}); taking it again")
+            self.controller.hold(self.check.wait)
+        raise self.faults.stop(kind, f"no readable frame in {self.check.reshoots + 1} pictures ({why})")
 
     def grip_position(self) -> np.ndarray:
         return self.data.site(GRIP).xpos.copy()
@@ -60,7 +86,10 @@ class ArmWorld(RopeWorld):
         """Come down from above onto ``xy`` with the fingers along ``yaw`` and close on the rope.
 
         The vertex caught is the one nearest the fingertip: what closing fingers there would hold
-        (the physics of the gripper, not perception)."""
+        (the physics of the gripper, not perception).  Raises :class:`Unreachable` when the
+        controller refuses the target, before the arm moves."""
+        if self.faults.strike("unreachable"):
+            raise Unreachable(f"IK failure: no posture reaches ({xy[0]:.3f}, {xy[1]:.3f}, {z:.3f}) m")
         self.controller.approach(xy, yaw, grasp_z=z, safe_height=SAFE, speed=0.25)
         tip = self.grip_position()
         free = [i for i in range(self.params.vertices) if i not in self.arm_params.rope_pinned]
@@ -75,20 +104,34 @@ class ArmWorld(RopeWorld):
         grasped), ``lift`` m higher on the way, turning the hand by ``turn`` rad about the
         vertical on the last leg, and put it down at the last one: straight down, or with
         ``glide`` on along the last leg as far again as it is high (the rope it trails is laid
-        down taut instead of falling in a curl)."""
+        down taut instead of falling in a curl).  The controller watches the grasp sensor on the
+        way and stops where the rope slipped out (False), not to sweep the empty fingers through it."""
         start = self.controller.pos_cmd.copy()
         ok = True
+        if self.faults.strike("slip"):  # the rope slips out of the fingers part way along the first leg
+            path = [self.faults.slip_at() * np.asarray(path[0], dtype=float), *path]
+            slip_after = 0
+        else:
+            slip_after = -1
         if lift > 0:
             self.controller.move_to(start + [0.0, 0.0, lift], speed=speed)
         for k, shift in enumerate(path):
             yaw = self.controller.yaw_cmd + turn if turn and k == len(path) - 1 else None
             ok = self.controller.move_to(start + [shift[0], shift[1], lift], yaw, speed=speed) and ok
+            if k == slip_after:
+                self.hand.release()
+            if not self.holding():
+                return False
         if lift > 0:
             last = np.asarray(path[-1], dtype=float)
             leg = last - (np.asarray(path[-2], dtype=float) if len(path) > 1 else np.zeros(2))
             on = lift * leg / np.linalg.norm(leg) if glide and np.linalg.norm(leg) > 1e-9 else np.zeros(2)
             self.controller.move_to(start + [*(last + on), 0.0], speed=speed / 2)
         return ok
+
+    def holding(self) -> bool:
+        """The grasp sensor: whether the fingers still close on rope."""
+        return self.hand.held is not None
 
     def let_go(self) -> None:
         """Open the hand and rise clear of the rope."""

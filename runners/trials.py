@@ -21,6 +21,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 
 import numpy as np
+from knotasp.runners.faults import KINDS
 from knotasp.runners.interrupt import ignore_interrupts
 from knotasp.sim.world import WorldParams
 
@@ -38,6 +39,8 @@ class TrialSpec:
     fix_left: bool = True
     video_dir: str | None = None
     max_wall: float | None = None  # s: a trial still running then is stopped and fails
+    faults: tuple[str, ...] = ()  # hardware faults injected (runners/faults.py)
+    fault_rate: float = 1.0  # expected faults of each kind per plan step
 
     @property
     def video(self) -> str | None:
@@ -103,6 +106,8 @@ def run_trial(spec: TrialSpec) -> dict:
             params=trial_params(spec.seed),
             video=spec.video,
             max_wall=spec.max_wall,
+            faults=spec.faults,
+            fault_rate=spec.fault_rate,
         )
     except Exception as error:  # noqa: BLE001 - any crash of the world or the runner fails this trial only
         return failed(spec, f"{type(error).__name__}: {error}")
@@ -189,4 +194,16 @@ def summary(reports: Iterable[dict]) -> dict:
         "mean_sim_seconds": mean(lambda r: r["sim_seconds"]),
         "failed_seeds": sorted(r["seed"] for r in reports if not r["success"]),
         "held_out": bool(reports) and all(r["held_out"] for r in reports),
+        "faults": fault_totals(reports),
     }
+
+
+def fault_totals(reports: list[dict]) -> dict:
+    """Per fault kind: injected, detected and recovered over all ``reports``, and the trials a
+    fault of that kind stopped (a crashed trial has no ``faults``)."""
+    out = {}
+    for kind in KINDS:
+        counts = [r["faults"][kind] for r in reports if r.get("faults")]
+        out[kind] = {key: sum(c[key] for c in counts) for key in ("injected", "detected", "recovered")}
+        out[kind]["stopped"] = sum(1 for r in reports if (r.get("faults") or {}).get("stopped_by") == kind)
+    return out
