@@ -140,7 +140,7 @@ class FrameCheck:
     below_table: float = 0.005  # m: depth beyond the table top by more than this is no surface
     invalid_share: float = 0.0005  # share of depth pixels outside the physical range that spoils a frame
     reshoots: int = 4  # pictures taken again after an unreadable one before the look gives up
-    wait: float = 0.1  # s the camera is given before it is asked again
+    wait: float = 0.0  # s held before the camera is asked again: none, the next frame comes at once (docs/runner.md)
 
 
 FRAME_CHECK = FrameCheck()

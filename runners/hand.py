@@ -49,6 +49,20 @@ class Manipulator:
                     self.world.park()
         return False
 
+    def _fallen(self, seen: Observation, lost: np.ndarray) -> tuple[np.ndarray, float]:
+        """Where to grasp again a rope that slipped out of the hand at ``lost``, and its top.
+
+        It fell from the fingers straight down, often across the strand it was being carried
+        over, and then on top of it: of the rope seen within ``regrasp_reach`` of ``lost``, the
+        top-most if it lies a rope radius higher than the rest (a crossing), else the nearest."""
+        p, r = self.params, self.world.params.radius
+        xy, top = seen.snap(lost)
+        near = seen.skeleton[np.linalg.norm(seen.skeleton[:, :2] - lost, axis=1) < p.regrasp_reach]
+        if len(near) and near[:, 2].max() > top + r:
+            k = int(np.argmax(near[:, 2]))
+            return near[k, :2].copy(), float(near[k, 2])
+        return xy, top
+
     def _unheld(self) -> int:
         """Read the grasp sensor at the end of a carry (1, counted as a retry, if the rope slipped out)."""
         self.slipped = not self.world.holding()
@@ -116,7 +130,7 @@ class Manipulator:
             seen = self.look("after the rope slipped out of the hand")
             if seen.skeleton is None or not len(seen.skeleton):
                 break
-            again, top = seen.snap(lost)
+            again, top = self._fallen(seen, lost)
             self.say("grasping it again where it slipped out and carrying it on")
             if not self.pick(again, top, tangent):
                 break

@@ -28,6 +28,13 @@ BAD = [
     ["trials", "ravel", "overhand", "fig7"],
     ["trials", "tie", "fig7", "--address", "127.0.0.1:6379"],
     ["trials", "ravel", "no-such-knot"],
+    ["simulate", "ravel", "overhand", "--faults", "slip,wobble"],
+    ["simulate", "ravel", "overhand", "--faults", ","],
+    ["simulate", "ravel", "overhand", "--faults", "slip", "--fault-rate", "0"],
+    ["simulate", "ravel", "overhand", "--fault-rate", "-1"],
+    ["simulate", "ravel", "overhand", "--fault-rate", "nan"],
+    ["trials", "ravel", "overhand", "--faults", "drop_frame"],
+    ["trials", "ravel", "overhand", "--faults", "unreachable", "--fault-rate", "often"],
 ]
 
 
