@@ -18,7 +18,7 @@ class Manipulator:
     """Grasps where the camera saw the rope (never where the simulator has it), carries, lets go.
 
     Its sensors notice the faults of :mod:`runners.faults`: the controller's refusal of a target
-    (tried again from the parked posture, then beside it) and the grasp sensor read before letting
+    (asked again, then beside it) and the grasp sensor read before letting
     go (a rope that slipped out is grasped again and carried on; ``slipped`` says the last carry
     did not get there after all)."""
 
@@ -34,8 +34,8 @@ class Manipulator:
 
     def pick(self, xy: np.ndarray, top: float, along: np.ndarray) -> bool:
         """Come down on the rope seen at ``xy`` with its top ``top`` m high, fingers ``along``;
-        a target the controller refuses is asked for once more from the parked posture (the
-        IK starts from another posture there)."""
+        a target the controller refuses is asked for once more (its IK started afresh) before
+        the grasp point is given up: the arm has not moved, so nothing else changes."""
         z = max(top - self.world.params.radius, self.world.params.radius)
         self.refused = None
         for again in (False, True):
@@ -44,9 +44,7 @@ class Manipulator:
             except Unreachable as why:
                 self.world.faults.notice("unreachable")
                 self.refused = str(why)
-                self.say(f"{why}; {'giving this grasp point up' if again else 'trying again from the park posture'}")
-                if not again:
-                    self.world.park()
+                self.say(f"{why}; {'giving this grasp point up' if again else 'asking again'}")
         return False
 
     def _fallen(self, seen: Observation, lost: np.ndarray) -> tuple[np.ndarray, float]:
