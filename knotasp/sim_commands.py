@@ -218,9 +218,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     simulator()
     from knotasp.runners.demos import simulate
 
-    def show(message: str) -> None:  # progress on stderr, one line per event
-        if not args.json or sys.stderr.isatty():
-            print(message, file=sys.stderr, flush=True)
+    def show(message: str) -> None:  # progress on stderr, one line per event (stdout holds the report)
+        print(message, file=sys.stderr, flush=True)
 
     report = simulate(
         args.mode, state, args.fix_left, args.seed, args.video, show, ops=ops, fix_right=args.fix_right,

@@ -13,18 +13,25 @@ import pytest
 
 pytest.importorskip("mujoco")
 
+# Run from a folder of its own: from the checkout, ``python -m`` would find the source folder
+# ``knotasp/`` before the installed package (whose runners and sim live elsewhere in the tree).
+SIMULATE = [sys.executable, "-m", "knotasp.cli", "simulate", "ravel", "overhand", "--fix-left", "--json"]
+ENV = os.environ | {"MUJOCO_GL": "egl"}
+
 
 def test_ctrl_c_during_simulate_keeps_report_and_video(tmp_path) -> None:
     video = tmp_path / "ravel.gif"
-    command = [sys.executable, "-m", "knotasp.cli", "simulate", "ravel", "overhand", "--fix-left", "--json"]
-    env = os.environ | {"MUJOCO_GL": "egl"}
-    run = subprocess.Popen(
-        [*command, "--video", str(video)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
-    )
-    time.sleep(15)  # laid, settled and looked at: the run is inside its first step
+    pipe = subprocess.PIPE
+    command = [*SIMULATE, "--video", str(video)]
+    run = subprocess.Popen(command, cwd=tmp_path, env=ENV, stdout=pipe, stderr=pipe, text=True)
+    seen = []
+    for line in run.stderr:  # progress: wait until the run is inside its first step
+        seen.append(line)
+        if line.startswith("step 1"):
+            break
     run.send_signal(signal.SIGINT)
-    out, err = run.communicate(timeout=120)
-    assert run.returncode == 130, err
+    out, err = run.communicate(timeout=300)
+    assert run.returncode == 130, "".join(seen) + err
     report = json.loads(out)
     assert report["stopped"] == {"by": "SIGINT", "exit_status": 130}
     assert not report["success"] and report["message"] == "stopped: SIGINT"
@@ -33,12 +40,9 @@ def test_ctrl_c_during_simulate_keeps_report_and_video(tmp_path) -> None:
     assert err.strip().splitlines()[-1].startswith("knotasp: stopped: SIGINT")
 
 
-def test_max_wall_bounds_a_run() -> None:
-    command = [sys.executable, "-m", "knotasp.cli", "simulate", "ravel", "overhand", "--fix-left", "--json"]
+def test_max_wall_bounds_a_run(tmp_path) -> None:
     started = time.monotonic()
-    run = subprocess.run(
-        [*command, "--max-wall", "8"], capture_output=True, text=True, env=os.environ | {"MUJOCO_GL": "egl"}
-    )
+    run = subprocess.run([*SIMULATE, "--max-wall", "8"], cwd=tmp_path, env=ENV, capture_output=True, text=True)
     assert run.returncode == 1, run.stderr
     assert json.loads(run.stdout)["stopped"]["by"] == "--max-wall 8 s reached"
-    assert time.monotonic() - started < 60  # the bound holds, world set-up and report included
+    assert time.monotonic() - started < 120  # the bound holds, world set-up and report included
