@@ -16,9 +16,12 @@ def test_wilson_interval_of_19_in_20() -> None:
     assert wilson(0, 0) == (0.0, 1.0)
 
 
-def test_ray_and_local_processes_give_the_same_trials(tmp_path, capsys) -> None:
+def test_ray_and_local_processes_give_the_same_trials(tmp_path, capsys, monkeypatch) -> None:
     """Each seed run twice, once per engine: the same report but for the wall time (determinism)."""
     pytest.importorskip("ray")
+    # Ray's workers put the driver's folder on their path: from the checkout they would import
+    # the source folder ``knotasp/`` instead of the installed package.
+    monkeypatch.chdir(tmp_path)
     outcomes = {}
     for engine in ("ray", "local"):
         report, table = tmp_path / f"{engine}.json", tmp_path / f"{engine}.csv"
