@@ -27,31 +27,30 @@ EGL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"  # Debian's names; MuJoCo 
 # --- argument types: refused by the parser, before anything runs -----------------------------
 
 
-def seed(text: str) -> int:
+def _number(text: str, kind: type, expected: str) -> float:
+    """``text`` as an int or a float, or the argparse error that says what was expected."""
     try:
-        value = int(text)
+        return kind(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"a seed is a whole number, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"{expected}, got {text!r}") from None
+
+
+def seed(text: str) -> int:
+    value = _number(text, int, "a seed is a whole number")
     if value < 0:
         raise argparse.ArgumentTypeError(f"a seed is 0 or more, got {value}")
     return value
 
 
 def count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    value = _number(text, int, "expected a whole number")
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
     return value
 
 
 def seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    value = _number(text, float, "expected seconds")
     if not math.isfinite(value) or value < 0:
         raise argparse.ArgumentTypeError(f"seconds must be 0 or more, got {text}")
     return value
@@ -70,10 +69,7 @@ def fault_kinds(text: str) -> tuple[str, ...]:
 
 
 def rate(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected faults per step, got {text!r}") from None
+    value = _number(text, float, "expected faults per step")
     if not math.isfinite(value) or value <= 0:
         raise argparse.ArgumentTypeError(f"a fault rate is more than 0 per step, got {text}")
     return value
