@@ -20,6 +20,8 @@ from knotasp.notation import State
 from knotasp.operations import parse_ops
 from knotasp.usage import UsageError
 
+MODES = ("ravel", "tie", "convert")  # the demos of runners/demos.py
+
 MAX_CROSSINGS = 8  # the most the world lays: 1.25 m of rope on 1 cm edges in the camera's 0.61 m view
 EGL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"  # Debian's names; MuJoCo renders offscreen through EGL
 
@@ -140,9 +142,12 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     scene.add_argument("--settle", type=seconds, default=2.0, help="simulated seconds to let the rope settle")
     scene.add_argument("-o", "--output", help="save the camera frame (PNG)")
     scene.add_argument("--json", action="store_true", help="print one JSON object")
-    simulate = sub.add_parser("simulate", help="ravel or tie a knot with the simulated arm and camera")
-    simulate.add_argument("mode", choices=("ravel", "tie"), help="ravel STATE to E_l-E_r, or tie STATE from E_l-E_r")
+    simulate = sub.add_parser("simulate", help="ravel, tie or convert a knot with the simulated arm and camera")
+    simulate.add_argument(
+        "mode", choices=MODES, help="ravel STATE to E_l-E_r, tie STATE from E_l-E_r, or convert STATE to GOAL"
+    )
     simulate.add_argument("state", help="state (ASCII or paper form) or library name")
+    simulate.add_argument("goal", nargs="?", help="what a convert makes of STATE")
     simulate.add_argument("--fix-left", action="store_true", help="the left end is clamped (the case study)")
     simulate.add_argument("--fix-right", action="store_true", help="the planner leaves the right end where it is")
     simulate.add_argument("--ops", help="comma-separated operations the planner may use (default UO_IV, one hand)")
@@ -152,7 +157,7 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     simulate.add_argument("--max-wall", type=seconds, metavar="SECONDS", help="stop the run after this long")
     add_fault_options(simulate)
     trials = sub.add_parser("trials", help="success rates of simulated demos over seeded random ropes")
-    trials.add_argument("mode", choices=("ravel", "tie", "convert"), help="the demo")
+    trials.add_argument("mode", choices=MODES, help="the demo")
     trials.add_argument("knot", help="knot to ravel or tie (library name or state); comma-separated for several")
     trials.add_argument("goal", nargs="?", help="goal of a convert")
     trials.add_argument("--trials", type=positive, default=20, help="trials per knot (default 20)")
@@ -205,9 +210,21 @@ def run_scene(args: argparse.Namespace) -> int:
     return 0
 
 
+def convert_goal(args: argparse.Namespace) -> State | None:
+    """The GOAL a convert needs and the other modes refuse, checked as a state that can be laid."""
+    if args.mode == "convert":
+        if args.goal is None:
+            raise UsageError("convert needs a GOAL after its STATE, e.g. convert overhand figure-eight")
+        return layable(args.goal)
+    if args.goal is not None:
+        raise UsageError(f"{args.mode} takes no GOAL (got {args.goal!r}); only convert does")
+    return None
+
+
 def run_simulate(args: argparse.Namespace) -> int:
     output(args.video, (".gif", ".mp4"), "videos")
     state = layable(args.state)
+    goal = convert_goal(args)
     ops = parse_ops(args.ops) if args.ops else ("UO_IV",)
     if args.mode == "tie" and (args.fix_left or args.fix_right):
         raise UsageError("--fix-left and --fix-right are ravel options: a tie moves the right end; E_l is clamped")
@@ -219,7 +236,7 @@ def run_simulate(args: argparse.Namespace) -> int:
 
     report = simulate(
         args.mode, state, args.fix_left, args.seed, args.video, show, ops=ops, fix_right=args.fix_right,
-        max_wall=args.max_wall, faults=args.faults, fault_rate=args.fault_rate,
+        max_wall=args.max_wall, faults=args.faults, fault_rate=args.fault_rate, goal=goal,
     )  # fmt: skip
     if args.json:
         print(json.dumps(report, indent=1))
@@ -252,10 +269,7 @@ def _progress_bar(done: int, total: int, successes: int) -> None:
 
 
 def run_trials(args: argparse.Namespace) -> int:
-    if args.mode == "convert":
-        raise UsageError("convert trials need `knotasp simulate convert`, which the simulator does not have yet")
-    if args.goal is not None:
-        raise UsageError(f"{args.mode} trials take no GOAL (got {args.goal!r}); only convert does")
+    convert_goal(args)
     output(args.json, (".json",), "trial reports")
     output(args.csv, (".csv",), "trial tables")
     output(args.plot, (".png", ".svg"), "plots")
@@ -277,7 +291,7 @@ def run_trials(args: argparse.Namespace) -> int:
 
     seeds = range(args.first_seed, args.first_seed + args.trials)
     specs = [TrialSpec(args.mode, k, s, video_dir=args.videos, max_wall=args.max_wall, faults=args.faults,
-                       fault_rate=args.fault_rate) for k in knots for s in seeds]  # fmt: skip
+                       fault_rate=args.fault_rate, goal=args.goal) for k in knots for s in seeds]  # fmt: skip
     log = TrialLog(args.json, args.csv)
     status = 0
     try:

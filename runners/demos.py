@@ -134,17 +134,21 @@ def write_video(frames: list[Frame], path: str, fps: float = 3.0) -> None:
     subprocess.run(command, input=b"".join(np.ascontiguousarray(i).tobytes() for i in images), check=True)
 
 
-def setup(mode: str, state: State, fixed: tuple[str, ...], ops: tuple[str, ...]) -> tuple[State, State, Setting, str]:
+def setup(mode: str, state: State, fixed: tuple[str, ...], ops: tuple[str, ...],
+          goal: State | None = None) -> tuple[State, State, Setting, str]:  # fmt: skip
     """Start, goal, planner setting and identity of a demo.
 
     Type-IV operations alone are planned as the paper's one hand (Fig. 6); with any other operation
-    every grasp is planned and the techniques take the front-side ones (the hand is above)."""
+    every grasp is planned and the techniques take the front-side ones (the hand is above).  A
+    convert lays ``state`` and makes ``goal``: its plan goes down by UO steps and up by CO steps."""
     one_hand = ops == ("UO_IV",)
     if mode == "ravel":
         return state, STRAIGHT, Setting(ops, fixed=fixed, one_hand=one_hand), "shape"
     if mode == "tie":
         return STRAIGHT, state, Setting(ops, one_hand=one_hand), "labels"
-    raise ValueError(f"unknown mode {mode!r}: ravel or tie")
+    if mode == "convert" and goal is not None:
+        return state, goal, Setting(ops, fixed=fixed, one_hand=one_hand), "relabel"
+    raise ValueError(f"unknown mode {mode!r} (or a convert without a goal): ravel, tie or convert")
 
 
 def right_end_first(plans: list[Plan]) -> Plan:
@@ -170,11 +174,13 @@ def simulate(
     variation: StartVariation = StartVariation(),
     faults: tuple[str, ...] = (),
     fault_rate: float = 1.0,
+    goal: State | None = None,
 ) -> dict:
     """Run a demo in the simulator and return the JSON report of ``knotasp simulate``.
 
     ``mode`` "ravel": lay ``state`` and ravel it to E_l-E_r. ``mode`` "tie": lay a straight
-    rope and tie ``state`` (the goal) one-handed with CO_IV steps over dividing points.
+    rope and tie ``state`` (the goal) one-handed with CO_IV steps over dividing points.  ``mode``
+    "convert": lay ``state`` and make ``goal`` of it, by UO steps down and CO steps up.
     E_l is always clamped (the eye finds E_l by the clamp), so the planner is asked for plans
     that leave it, and ``fix_left`` only matters for which plans the ravel planner may return;
     ``fix_right`` keeps the planner from moving E_r (it is not clamped in the world).  ``ops``
@@ -189,14 +195,14 @@ def simulate(
     wall = time.perf_counter()
     params = params or WorldParams()
     fixed = tuple(end for end, on in (("left", fix_left), ("right", fix_right)) if on)
-    start, goal, setting, identity = setup(mode, state, fixed, ops)
+    start, goal, setting, identity = setup(mode, state, fixed, ops, goal)
     plan = right_end_first(solve(Problem(start, goal, setting, identity=identity)).plans)  # NoPlan: before any world
     world = ArmWorld(params, Faults(faults, fault_rate, seed))
     drawing = straight_rope(params) if mode == "tie" else draw_curve(start, length=params.length, radius=params.radius)
     world.lay(placed(drawing, seed, variation, params), settle=1.0)
     # Re-planning starts from a perceived state, whose labels are only the order of appearance.
-    dividing = dividing_points(goal, params) if mode == "tie" else None
-    runner = Runner(world, setting, goal, "relabel" if mode == "tie" else identity, runner_params or PARAMS,
+    dividing = dividing_points(goal, params) if mode != "ravel" else None
+    runner = Runner(world, setting, goal, "shape" if mode == "ravel" else "relabel", runner_params or PARAMS,
                     progress=progress, dividing=dividing)  # fmt: skip
     stopped: Stopped | None = None
     try:

@@ -13,7 +13,7 @@ The runner never reads the simulator's vertex positions; the only exception is i
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from knotasp.runners import corrections
@@ -25,7 +25,7 @@ from knotasp.runners.technique import Attempt, Context, StepFailed, Technique
 from knotasp.runners.techniques import technique_for
 from knotasp.sim.hypotheses import neighbours
 
-from knotasp.notation import State
+from knotasp.notation import Passage, State
 from knotasp.operations import Step
 from knotasp.planner import NoPlan, Problem, solve
 from knotasp.solver import Plan, Setting
@@ -64,6 +64,26 @@ class RunResult:
     @property
     def retries(self) -> int:
         return sum(s.retries for s in self.steps)
+
+
+def in_goal_labels(plan: Plan, goal: State) -> Plan:
+    """``plan`` with its crossing-making part in the goal's labels: the CO technique finds a
+    crossing's dividing points by its label in the goal, and a plan that first goes down (a
+    convert) names crossings by the state it starts from.  Renamed from the first CO step on, by
+    where each crossing lies in the last state, which is the goal relabelled; CO steps only add
+    crossings, so every crossing they meet is in the last state."""
+    first = next((k for k, step in enumerate(plan.steps) if step.op.startswith("CO_")), None)
+    last = plan.states[-1]
+    if first is None or last.relabelled() != goal.relabelled():
+        return plan
+    names = {p.label: g.label for p, g in zip(last.passages, goal.passages)}
+
+    def renamed(state: State) -> State:
+        return State(tuple(Passage(names[p.label], p.part, p.sign) for p in state.passages))
+
+    steps = [replace(step, crossings=tuple(names[c] for c in step.crossings)) for step in plan.steps[first:]]
+    states = [renamed(state) for state in plan.states[first:]]
+    return replace(plan, steps=(*plan.steps[:first], *steps), states=(*plan.states[:first], *states))
 
 
 @dataclass
@@ -120,10 +140,12 @@ class Runner:
     # --- planning --------------------------------------------------------------------------
 
     def plan_from(self, state: State) -> Plan:
+        """The first plan from ``state`` to the goal: an unknotting or knotting one, or, from a
+        state no such plan passes (a kink of the wrong sign), a convert that undoes it first."""
         result = solve(Problem(state, self.goal, self.setting, identity=self.identity))
         if not result.plans:
             raise NoPlan(f"no plan from {state.ascii()}")
-        return result.plans[0]
+        return in_goal_labels(result.plans[0], self.goal)
 
     def reached(self, state: State) -> bool:
         return state.relabelled() == self.goal.relabelled()
@@ -207,6 +229,7 @@ class Runner:
         """Execute ``plan``, re-planning when surprised; ``self.result`` is the record so far
         (a run stopped from outside still has it)."""
         result = self.result = RunResult(False, None)
+        plan = in_goal_labels(plan, self.goal)
         self.expect(plan.states[0])
         obs = self.clear_look("start")
         k, relooks = 0, 0

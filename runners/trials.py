@@ -33,7 +33,8 @@ WILSON_Z = 1.96  # normal quantile of a 95% interval
 
 @dataclass(frozen=True)
 class TrialSpec:
-    """One trial: a demo (``ravel``/``tie``) of ``knot`` on the rope of ``seed``."""
+    """One trial: a demo (``ravel``/``tie``/``convert``) of ``knot`` on the rope of ``seed``
+    (a convert makes ``goal`` of ``knot``)."""
 
     mode: str
     knot: str
@@ -43,10 +44,16 @@ class TrialSpec:
     max_wall: float | None = None  # s: a trial still running then is stopped and fails
     faults: tuple[str, ...] = ()  # hardware faults injected (runners/faults.py)
     fault_rate: float = 1.0  # expected faults of each kind per plan step
+    goal: str | None = None  # what a convert makes of ``knot``
+
+    @property
+    def name(self) -> str:
+        """What the trial works on, as reports and tables name it."""
+        return self.knot if self.goal is None else f"{self.knot}->{self.goal}"
 
     @property
     def video(self) -> str | None:
-        name = f"{self.mode}_{self.knot}_seed{self.seed}.gif".replace(" ", "_")
+        name = f"{self.mode}_{self.name}_seed{self.seed}.gif".replace(" ", "_").replace(">", "")
         return os.path.join(self.video_dir, name) if self.video_dir else None
 
 
@@ -93,7 +100,7 @@ def _identity(spec: TrialSpec) -> dict:
     params = trial_params(spec.seed)
     return {
         "mode": spec.mode,
-        "knot": spec.knot,
+        "knot": spec.name,
         "seed": spec.seed,
         "held_out": spec.seed in HELD_OUT,
         "young": params.young,
@@ -122,6 +129,7 @@ def run_trial(spec: TrialSpec) -> dict:
             variation=TRIAL_START,
             faults=spec.faults,
             fault_rate=spec.fault_rate,
+            goal=resolve_state(spec.goal) if spec.goal is not None else None,
         )
     except Exception as error:  # noqa: BLE001 - any crash of the world or the runner fails this trial only
         return failed(spec, f"{type(error).__name__}: {error}")
