@@ -20,7 +20,7 @@ segment) and ``point(C, u|l)`` (a dividing point D_C of a CO step).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import clingo
 
@@ -88,6 +88,21 @@ class Grasp:
     def from_term(cls, text: str, lay: str | None = None) -> Grasp:
         """The same from the text of the terms (for tests and users' scripts)."""
         return cls.from_symbol(clingo.parse_term(text), clingo.parse_term(lay) if lay is not None else None)
+
+    def renamed(self, labels: dict[int, int]) -> Grasp:
+        """The same grasp with crossing ``c`` called ``labels[c]`` (the state it acts on was renamed)."""
+
+        def node(n: Node) -> Node:
+            if n in ENDS:
+                return n
+            label, part = n[2:-1].split(",")  # p(C,X), as _node wrote it
+            return f"p({labels[int(label)]},{part})"
+
+        def point(p: tuple[int, str] | None) -> tuple[int, str] | None:
+            return (labels[p[0]], p[1]) if p is not None else None
+
+        segment = tuple(node(n) for n in self.segment) if self.segment is not None else None
+        return replace(self, segment=segment, point=point(self.point), cross=point(self.cross))
 
     def symbol(self, node: Node, state: State) -> str:
         """An ASP node as the ASCII token of ``state`` (``3u-``), ``E_l`` or ``E_r``."""

@@ -90,8 +90,11 @@ class State:
 
     def relabelled(self) -> State:
         """Crossings renumbered 1, 2, ... in order of first appearance."""
-        new = {label: i for i, label in enumerate(self.crossings, start=1)}
-        return State(tuple(Passage(new[p.label], p.part, p.sign) for p in self.passages))
+        return self.renamed({label: i for i, label in enumerate(self.crossings, start=1)})
+
+    def renamed(self, labels: dict[int, int]) -> State:
+        """The same passages with crossing ``c`` called ``labels[c]``."""
+        return State(tuple(Passage(labels[p.label], p.part, p.sign) for p in self.passages))
 
     def reversed(self) -> State:
         """The same rope walked from E_r; reversing both strands keeps each sign."""

@@ -9,7 +9,7 @@ adding its file: nothing here names one.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -127,6 +127,15 @@ class Step:
     def inverted(self) -> Step:
         """The same instance read backwards (UO_x becomes CO_x)."""
         return Step(inverse_name(self.op), self.crossings, self.end, self.co_grasps, self.grasps, self.order)
+
+    def renamed(self, labels: dict[int, int]) -> Step:
+        """The same instance with crossing ``c`` (in the step and in its grasps) called ``labels[c]``."""
+        return replace(
+            self,
+            crossings=tuple(labels[c] for c in self.crossings),
+            grasps=tuple(g.renamed(labels) for g in self.grasps),
+            co_grasps=tuple(g.renamed(labels) for g in self.co_grasps),
+        )
 
     def __str__(self) -> str:
         args = [str(c) for c in self.crossings] + ([self.end] if self.end else [])

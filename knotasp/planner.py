@@ -3,7 +3,10 @@
 Unknotting problems are searched forwards. Knotting problems (a goal with
 more crossings than the start) are searched the paper's way: uncrossing
 operations from the goal back to the start, and the plans are read backwards
-as crossing operations.
+as crossing operations. When that search does not reach the goal (the goal is
+no sub-state of the start, or the start none of the goal), the problem is a
+convert: both searches are made, joined at the states both reach
+(:mod:`knotasp.convert`), and the plans go down by UO steps, then up by CO steps.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
+from knotasp.convert import DOWN, UP, Joined
 from knotasp.graph import Explored, Graph, build_graph, explore
 from knotasp.identity import identity_key
 from knotasp.notation import State
@@ -43,6 +47,11 @@ class Result:
     graph: Graph
     explored: Explored
     plans: list[Plan] = field(default_factory=list)
+    convert: bool = False  # neither search alone reached the goal: plans mix UO and CO steps
+
+    @property
+    def kind(self) -> str:
+        return "convert" if self.convert else "knotting" if self.problem.knotting else "unknotting"
 
 
 def _reversed(plan: Plan) -> Plan:
@@ -82,10 +91,7 @@ def solve(
     goal_key = identity_key(search_goal, problem.identity)
     goals = {s for s in explored.successors if identity_key(s, problem.identity) == goal_key}
     if not goals:
-        raise NoPlan(
-            f"{search_goal.ascii()} cannot be reached from {search_start.ascii()} "
-            f"with {','.join(problem.setting.ops)} (under identity {problem.identity})"
-        )
+        return _convert(problem, explored, with_plans, report)
     graph = build_graph(explored, goals, problem.identity, problem.count, problem.knotting)
     result = Result(problem, graph, explored)
     if with_plans:
@@ -111,4 +117,58 @@ def solve(
                 key=lambda p: (len(p.steps), [(s.crossings, s.sort_key) for s in p.steps]),
             )
         result.plans = found
+    return result
+
+
+def _convert(problem: Problem, explored: Explored, with_plans: bool, report: Callable[[str], None]) -> Result:
+    """Down from the start by UO steps, up to the goal by CO steps (``explored`` is the search already made).
+
+    States are joined under relabel identity whatever ``problem.identity`` says (see knotasp.convert).
+    """
+    # The down part is an unknotting search from the start, the up part a knotting search from the goal:
+    # each with its own grasp rules (encodings/grasps.lp, "inverse step" for the CO steps).
+    settings = {part: replace(problem.setting, knotting=part == UP) for part in (DOWN, UP)}
+    searched = {UP if problem.knotting else DOWN: explored}
+    for part, origin in ((DOWN, problem.start), (UP, problem.goal)):
+        if part not in searched:
+            searched[part] = explore(
+                origin,
+                settings[part],
+                problem.max_states,
+                progress=lambda done, seen, part=part: report(f"exploring {part}: {done} expanded, {seen} seen"),
+            )
+    joined = Joined(problem.start, problem.goal)
+    joined.add(DOWN, searched[DOWN])
+    joined.add(UP, searched[UP])
+    combined = joined.explored(searched[DOWN], searched[UP])
+    start, goal = combined.start, problem.goal.relabelled()
+    if start not in combined.coreachable([goal]):
+        raise NoPlan(
+            f"{problem.goal.ascii()} cannot be reached from {problem.start.ascii()} "
+            f"with {','.join(problem.setting.ops)}: uncrossing both reaches no common state (under identity relabel)"
+        )
+    graph = build_graph(combined, {goal}, "relabel", problem.count, knotting=False)
+    result = Result(problem, graph, combined, convert=True)
+    if not with_plans:
+        return result
+    edges = combined.edges(combined.within([goal], problem.horizon))
+    # The grasps of every transition within the horizon (--best chooses among them), asked of its own search.
+    origins = [joined.origins[edge] for edge in edges]
+    grasped = {
+        part: with_grasps(((o.state, o.step) for o in origins if o.part == part), settings[part], signs_of(origin))
+        for part, origin in ((DOWN, problem.start), (UP, problem.goal))
+    }
+    edges = [joined.with_grasps(edge, grasped[o.part][o.state, o.step]) for edge, o in zip(edges, origins)]
+    found = plans(
+        edges,
+        start,
+        {goal},
+        problem.horizon,
+        progress=lambda t, n: report(f"planning: horizon {t}, {n} plans"),
+        best=problem.best,
+        parts=[joined.part(edge) for edge in edges],
+    )
+    result.plans = sorted(
+        map(joined.renamed, found), key=lambda p: (len(p.steps), [(s.sort_key, s.op) for s in p.steps])
+    )
     return result

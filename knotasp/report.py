@@ -8,7 +8,7 @@ from knotasp.graph import Graph, Transition
 from knotasp.grasps import Grasp
 from knotasp.notation import State
 from knotasp.operations import Step
-from knotasp.planner import Problem, Result
+from knotasp.planner import Result
 from knotasp.solver import Plan
 
 
@@ -70,17 +70,17 @@ def _plan_json(graph: Graph, plan: Plan) -> dict:
     return out
 
 
-def _state_json(graph: Graph, i: int, problem: Problem) -> dict:
+def _state_json(graph: Graph, i: int, result: Result) -> dict:
     state = graph.states[i]
     out = {"id": graph.name(i), "state": state.ascii(), "paper": state.paper(), "crossings": state.size}
-    if problem.knotting:
-        out["dividing"] = with_dividing_points(state, problem.goal)
+    if result.kind == "knotting":  # the goal's dividing points name a knotting search's states only
+        out["dividing"] = with_dividing_points(state, result.problem.goal)
     return out
 
 
-def _paper_line(state: State, problem: Problem) -> str:
-    if problem.knotting:
-        return with_dividing_points(state, problem.goal) or state.paper()
+def _paper_line(state: State, result: Result) -> str:
+    if result.kind == "knotting":
+        return with_dividing_points(state, result.problem.goal) or state.paper()
     return state.paper()
 
 
@@ -94,14 +94,15 @@ def to_json(result: Result, with_plans: bool) -> str:
         {
             "start": problem.start.ascii(),
             "goal": problem.goal.ascii(),
-            "knotting": problem.knotting,
+            "knotting": result.kind == "knotting",
+            "kind": result.kind,
             "ops": list(problem.setting.ops),
             "fixed": list(problem.setting.fixed),
             "one_hand": problem.setting.one_hand,
             "identity": graph.identity,
             "count": graph.count,
             "horizon": problem.horizon,
-            "states": [_state_json(graph, i, problem) for i in range(len(graph.states))],
+            "states": [_state_json(graph, i, result) for i in range(len(graph.states))],
             "transitions": [_transition_json(graph, t) for t in graph.transitions],
         }
     )
@@ -135,9 +136,8 @@ def plan_line(graph: Graph, plan: Plan) -> str:
 
 def to_text(result: Result, with_plans: bool) -> str:
     graph, problem = result.graph, result.problem
-    kind = "knotting" if problem.knotting else "unknotting"
     lines = [
-        f"{problem.start.ascii()}  ->  {problem.goal.ascii()}   ({kind}; ops {','.join(problem.setting.ops)}"
+        f"{problem.start.ascii()}  ->  {problem.goal.ascii()}   ({result.kind}; ops {','.join(problem.setting.ops)}"
         + (f"; fixed {','.join(problem.setting.fixed)}" if problem.setting.fixed else "")
         + ("; one hand" if problem.setting.one_hand else "")
         + f"; identity {graph.identity}, count {graph.count})",
@@ -148,7 +148,7 @@ def to_text(result: Result, with_plans: bool) -> str:
     ]
     width = len(graph.name(len(graph.states) - 1))
     for i, state in enumerate(graph.states):
-        lines.append(f"  {graph.name(i):<{width}}  {_paper_line(state, problem)}")
+        lines.append(f"  {graph.name(i):<{width}}  {_paper_line(state, result)}")
     lines += ["", "transitions:"]
     for t in graph.transitions:
         lines.append(f"  {graph.name(t.source):<{width}} -> {graph.name(t.target):<{width}}  {t.step}")

@@ -239,7 +239,9 @@ class Plan:
     cost: tuple[int, ...] = ()  # with --best: (steps, side changes, Type-A grasps)
 
 
-def _plan_control(edges: Sequence[Edge], start: State, goals: set[State], best: bool) -> clingo.Control:
+def _plan_control(
+    edges: Sequence[Edge], start: State, goals: set[State], best: bool, parts: Sequence[str] = ()
+) -> clingo.Control:
     ids = {start: 0}
     for _, a, b in edges:
         ids.setdefault(a, len(ids))
@@ -247,6 +249,9 @@ def _plan_control(edges: Sequence[Edge], start: State, goals: set[State], best: 
     facts = [f"start({ids[start]}).\n"] + [f"goal({ids[g]}).\n" for g in goals if g in ids]
     facts += [f"edge({e},{ids[a]},{ids[b]}).\n" for e, (_, a, b) in enumerate(edges)]
     program = encoding_text("plan.lp")
+    if parts:  # a convert problem: down by UO steps, then up by CO steps
+        program += encoding_text("convert.lp")
+        facts += [f"{part}({e}).\n" for e, part in enumerate(parts) if part]
     if best:
         program += encoding_text("best.lp")
         for e, (step, _, _) in enumerate(edges):
@@ -287,13 +292,16 @@ def plans(
     horizon: int,
     progress: Callable[[int, int], None] | None = None,
     best: bool = False,
+    parts: Sequence[str] = (),
 ) -> list[Plan]:
     """All plans of at most ``horizon`` transitions from ``start`` to a goal, shortest first.
 
     With ``best``, only one: a cheapest plan by ``best.lp`` at the first horizon
-    that has any, with its grasps and its cost.
+    that has any, with its grasps and its cost. With ``parts`` (one per edge:
+    "down", "up" or "" for both), a convert problem: no UO step of the down part
+    after a CO step of the up part (``convert.lp``).
     """
-    ctl = _plan_control(edges, start, goals, best)
+    ctl = _plan_control(edges, start, goals, best, parts)
     if start in goals:
         return [Plan((), (start,), (), (0, 0, 0))] if best else [Plan((), (start,))]
     found: list[Plan] = []
