@@ -55,6 +55,7 @@ class Joined:
     goal: State
     origins: dict[Edge, Origin] = field(default_factory=dict)  # the first search to give each
     parts: dict[Edge, set[str]] = field(default_factory=dict)
+    renamings: dict[tuple[State, Edge], tuple[Step, State, dict[int, int]]] = field(default_factory=dict, repr=False)
 
     def add(self, part: str, explored: Explored) -> None:
         for a, out in explored.successors.items():
@@ -89,20 +90,30 @@ class Joined:
         shown = grasped if origin.part == DOWN else grasped.inverted()  # a CO step is grasped as such
         return (shown.renamed(origin.labels), edge[1], edge[2])
 
-    def renamed(self, plan: Plan) -> Plan:
-        """A plan over canonical states in the start's labels; CO steps make crossings with fresh labels."""
-        state, fresh = self.start, max(self.start.crossings, default=0) + 1
-        steps, states = [], [state]
-        grasps = []
-        for n, edge in enumerate(zip(plan.steps, plan.states, plan.states[1:])):
+    def step_from(self, state: State, edge: Edge) -> tuple[Step, State, dict[int, int]]:
+        """``edge`` taken from ``state`` (in a plan's labels): its step, the state it makes, the renaming.
+
+        The crossings a CO step makes are called by the next numbers above every label the plan has
+        used so far: the start's, and those made before, which a convert plan's up part never removes.
+        """
+        found = self.renamings.get((state, edge))
+        if found is None:
             origin = self.origins[edge]
-            labels = dict(zip(origin.source.crossings, state.crossings))  # same passages: same order
+            labels = dict(zip(origin.source.crossings, state.crossings))  # the same passages: the same order
+            fresh = max((*self.start.crossings, *state.crossings), default=0) + 1
             for label in origin.target.crossings:
                 if label not in labels:
                     labels[label], fresh = fresh, fresh + 1
-            steps.append(edge[0].renamed(labels))
+            found = self.renamings[state, edge] = (edge[0].renamed(labels), origin.target.renamed(labels), labels)
+        return found
+
+    def renamed(self, plan: Plan) -> Plan:
+        """A plan over canonical states in the start's labels (each step renamed from where the plan is)."""
+        state, steps, states, grasps = self.start, [], [self.start], []
+        for n, edge in enumerate(zip(plan.steps, plan.states, plan.states[1:])):
+            step, state, labels = self.step_from(state, edge)
+            steps.append(step)
+            states.append(state)
             if plan.grasps:
                 grasps.append(plan.grasps[n].renamed(labels))
-            state = origin.target.renamed(labels)
-            states.append(state)
         return replace(plan, steps=tuple(steps), states=tuple(states), grasps=tuple(grasps))
