@@ -40,7 +40,7 @@ class Origin:
     """A joined transition as one search found it."""
 
     part: str  # DOWN: from the start's search; UP: from the goal's (executed as its CO inverse)
-    step: Step  # the UO step that search found
+    step: Step  # the step that search found (an uncrossing one, for the up part too)
     state: State  # the state it was found from, in that search's labels
     labels: dict[int, int]  # that search's labels to the canonical ones of the larger state
     source: State  # the transition's source and target in those canonical labels
@@ -51,8 +51,7 @@ class Origin:
 class Joined:
     """The transitions of both searches over canonical states, each once."""
 
-    start: State
-    goal: State
+    start: State  # in its own labels: plans are renamed into them
     origins: dict[Edge, Origin] = field(default_factory=dict)  # the first search to give each
     parts: dict[Edge, set[str]] = field(default_factory=dict)
     renamings: dict[tuple[State, Edge], tuple[Step, State, dict[int, int]]] = field(default_factory=dict, repr=False)

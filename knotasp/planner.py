@@ -137,7 +137,7 @@ def _convert(problem: Problem, explored: Explored, with_plans: bool, report: Cal
                 problem.max_states,
                 progress=lambda done, seen, part=part: report(f"exploring {part}: {done} expanded, {seen} seen"),
             )
-    joined = Joined(problem.start, problem.goal)
+    joined = Joined(problem.start)
     joined.add(DOWN, searched[DOWN])
     joined.add(UP, searched[UP])
     combined = joined.explored(searched[DOWN], searched[UP])
