@@ -145,7 +145,7 @@ def _convert(problem: Problem, explored: Explored, with_plans: bool, report: Cal
     if start not in combined.coreachable([goal]):
         raise NoPlan(
             f"{problem.goal.ascii()} cannot be reached from {problem.start.ascii()} "
-            f"with {','.join(problem.setting.ops)}: uncrossing both reaches no common state (under identity relabel)"
+            f"with {','.join(problem.setting.ops)}: uncrossing both reaches no common state, not even E_l-E_r"
         )
     graph = build_graph(combined, {goal}, "relabel", problem.count, knotting=False)
     result = Result(problem, graph, combined, convert=True)
