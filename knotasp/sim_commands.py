@@ -226,8 +226,10 @@ def run_simulate(args: argparse.Namespace) -> int:
     state = layable(args.state)
     goal = convert_goal(args)
     ops = parse_ops(args.ops) if args.ops else ("UO_IV",)
-    if args.mode == "tie" and (args.fix_left or args.fix_right):
-        raise UsageError("--fix-left and --fix-right are ravel options: a tie moves the right end; E_l is clamped")
+    if args.mode != "ravel" and (args.fix_left or args.fix_right):
+        raise UsageError(
+            f"--fix-left and --fix-right are ravel options: a {args.mode} moves the right end; E_l is clamped"
+        )
     simulator()
     from knotasp.runners.demos import simulate
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
-from knotasp.runners.execute import Frame, Runner, RunResult
+from knotasp.runners.execute import Frame, Runner, RunResult, right_end_first
 from knotasp.runners.faults import Faults, FaultStop
 from knotasp.runners.interrupt import Stopped, stoppable
 from knotasp.runners.params import PARAMS, RunnerParams
@@ -28,7 +28,7 @@ from knotasp.sim.world import WorldParams
 
 from knotasp.drawing import Drawing, curve_matches, draw_curve
 from knotasp.notation import State, parse_state
-from knotasp.solver import Plan, Setting
+from knotasp.solver import Setting
 
 STRAIGHT = parse_state("E_l-E_r")
 NOISE = 0.004  # m, amplitude of the seeded smooth shape noise of the laid start
@@ -146,17 +146,9 @@ def setup(mode: str, state: State, fixed: tuple[str, ...], ops: tuple[str, ...],
         return state, STRAIGHT, Setting(ops, fixed=fixed, one_hand=one_hand), "shape"
     if mode == "tie":
         return STRAIGHT, state, Setting(ops, one_hand=one_hand), "labels"
-    if mode == "convert" and goal is not None:
-        return state, goal, Setting(ops, fixed=fixed, one_hand=one_hand), "relabel"
+    if mode == "convert" and goal is not None:  # as a tie: the clamp is kept by the plan chosen (right_end_first)
+        return state, goal, Setting(ops, one_hand=one_hand), "relabel"
     raise ValueError(f"unknown mode {mode!r} (or a convert without a goal): ravel, tie or convert")
-
-
-def right_end_first(plans: list[Plan]) -> Plan:
-    """E_l is held by the clamp: of the plans, the first whose steps all move the right end."""
-    for plan in plans:
-        if all(step.end != "left" for step in plan.steps):
-            return plan
-    return plans[0]
 
 
 def simulate(

@@ -66,6 +66,16 @@ class RunResult:
         return sum(s.retries for s in self.steps)
 
 
+def right_end_first(plans: list[Plan]) -> Plan:
+    """E_l is held by the clamp: of the plans, the first whose steps all move the right end.
+    (A tie is planned without the fixed-end rules, which refuse every grasp on the terminal
+    segment of E_l: on a rope with few crossings that is most of it.)"""
+    for plan in plans:
+        if all(step.end != "left" for step in plan.steps):
+            return plan
+    return plans[0]
+
+
 def in_goal_labels(plan: Plan, goal: State) -> Plan:
     """``plan`` with its crossing-making part in the goal's labels: the CO technique finds a
     crossing's dividing points by its label in the goal, and a plan that first goes down (a
@@ -145,7 +155,7 @@ class Runner:
         result = solve(Problem(state, self.goal, self.setting, identity=self.identity))
         if not result.plans:
             raise NoPlan(f"no plan from {state.ascii()}")
-        return in_goal_labels(result.plans[0], self.goal)
+        return in_goal_labels(right_end_first(result.plans), self.goal)
 
     def reached(self, state: State) -> bool:
         return state.relabelled() == self.goal.relabelled()

@@ -11,7 +11,7 @@ from dataclasses import replace  # noqa: E402
 
 import numpy as np  # noqa: E402
 from knotasp.runners.demos import STRAIGHT, noisy, simulate, straight_rope  # noqa: E402
-from knotasp.runners.execute import Runner  # noqa: E402
+from knotasp.runners.execute import Runner, in_goal_labels, right_end_first  # noqa: E402
 from knotasp.runners.observe import observe  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
@@ -20,6 +20,7 @@ from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
 
 from knotasp.drawing import draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.planner import Problem, solve  # noqa: E402
 from knotasp.solver import Plan, Setting, successors  # noqa: E402
 
 pytestmark = pytest.mark.sim
@@ -114,6 +115,24 @@ def test_a_rope_without_crossings_is_walked_from_the_clamp(reverse: bool) -> Non
     assert seen.state == STRAIGHT
     assert np.linalg.norm(seen.line[0] - clamp) < 0.01 and np.linalg.norm(seen.line[-1] - free) < 0.01
     world.close()
+
+
+@pytest.mark.parametrize("seen", ["1u+ 1l+", "1l- 2l+ 3l- 1u- 2u+ 3u-", "1l- 2l+ 2u+ 1u-"])
+def test_a_tie_replanned_from_a_wrong_crossing_undoes_it_in_the_goals_labels(seen: str) -> None:
+    """From a state on no tying plan of Fig. 7 (a crossing of the wrong sign), the runner's plan
+    undoes it by UO steps and ties again by CO steps, moving only the free end, and its CO part
+    names the goal's crossings (the CO technique looks up their dividing points by label)."""
+    goal = resolve_state("fig7")
+    plans = solve(Problem(resolve_state(seen), goal, Setting(("UO_IV",), one_hand=True), identity="relabel")).plans
+    plan = in_goal_labels(right_end_first(plans), goal)
+    ops = [step.op for step in plan.steps]
+    assert ops == sorted(ops, reverse=True) and ops[0] == "UO_IV" and ops[-1] == "CO_IV", ops  # down, then up
+    assert all(step.end == "right" for step in plan.steps)
+    assert plan.states[-1] == goal
+    first_co = ops.index("CO_IV")
+    labels = set(goal.crossings)
+    for step, state in zip(plan.steps[first_co:], plan.states[first_co:]):
+        assert set(state.crossings) <= labels and set(step.crossings) <= labels, (step, state)
 
 
 def test_ties_the_overhand_of_fig7() -> None:
