@@ -6,7 +6,9 @@
 
 blocked(O,S) :- fixed(E), moves_end(O,E,S).
 
-% The fixture clamps the terminal segment of the fixed end: no grasp holds it.
+% The fixture clamps the terminal segment of the fixed end: no grasp holds it
+% (so the candidate grasps are made, grasps.lp).
+excludes_grasps.
 excluded(O,G,S) :- fixed(left), candidate(O,G,S), G = g(_,seg(el,_),_,_).
 excluded(O,G,S) :- fixed(left), candidate(O,G,S), G = g(_,part(_,seg(el,_)),_,_).
 excluded(O,G,S) :- fixed(right), candidate(O,G,S), G = g(_,seg(_,er),_,_).

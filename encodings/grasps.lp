@@ -62,6 +62,7 @@
 #defined co_excluded/3.
 #defined knotting/0.
 #defined report_grasps/0.
+#defined excludes_grasps/0.
 
 level(u,upper).  level(l,lower).
 opposite(front,back).  opposite(back,front).
@@ -91,24 +92,25 @@ move(O,c,seg(Q,B),across,S) :- region_segment(O,_,Q,_,S), segment(Q,B,S).
 % ---- How the held segment of a target lies in the region: pinned, the lower
 % part at a crossing of the region at one of its ends (pressed onto the
 % table); raised, the upper part there. Written out for each end of a
-% segment and of a part, so that no atom names the ends apart.
-pinned(O,X,S) :- move(O,_,X,_,S), X = seg(p(C,l),_), region(O,C,S).
-pinned(O,X,S) :- move(O,_,X,_,S), X = seg(_,p(C,l)), region(O,C,S).
-pinned(O,X,S) :- move(O,_,X,_,S), X = part(_,seg(p(C,l),_)), region(O,C,S).
-pinned(O,X,S) :- move(O,_,X,_,S), X = part(_,seg(_,p(C,l))), region(O,C,S).
-raised(O,X,S) :- move(O,_,X,_,S), X = seg(p(C,u),_), region(O,C,S).
-raised(O,X,S) :- move(O,_,X,_,S), X = seg(_,p(C,u)), region(O,C,S).
-raised(O,X,S) :- move(O,_,X,_,S), X = part(_,seg(p(C,u),_)), region(O,C,S).
-raised(O,X,S) :- move(O,_,X,_,S), X = part(_,seg(_,p(C,u))), region(O,C,S).
+% segment and of a part, so that no atom names the ends apart. Only the
+% targets whose lie can matter are looked at (held/3, below).
+pinned(O,X,S) :- held(O,X,S), X = seg(p(C,l),_), region(O,C,S).
+pinned(O,X,S) :- held(O,X,S), X = seg(_,p(C,l)), region(O,C,S).
+pinned(O,X,S) :- held(O,X,S), X = part(_,seg(p(C,l),_)), region(O,C,S).
+pinned(O,X,S) :- held(O,X,S), X = part(_,seg(_,p(C,l))), region(O,C,S).
+raised(O,X,S) :- held(O,X,S), make_candidates, X = seg(p(C,u),_), region(O,C,S).
+raised(O,X,S) :- held(O,X,S), make_candidates, X = seg(_,p(C,u)), region(O,C,S).
+raised(O,X,S) :- held(O,X,S), make_candidates, X = part(_,seg(p(C,u),_)), region(O,C,S).
+raised(O,X,S) :- held(O,X,S), make_candidates, X = part(_,seg(_,p(C,u))), region(O,C,S).
 
 % ---- Reach (the front always, the back unless pinned) and collision (a
 % motion that sweeps the other strands through the grasp point needs the
 % gripper on the side they do not pass: front unless pinned, back unless
 % raised) give the candidate grasps.
-candidate(O,g(Ty,X,front,M),S) :- move(O,Ty,X,M,S), not sweeps(O,Ty,X,M,S).
-candidate(O,g(Ty,X,front,M),S) :- move(O,Ty,X,M,S), sweeps(O,Ty,X,M,S), not pinned(O,X,S).
-candidate(O,g(Ty,X,back,M),S) :- move(O,Ty,X,M,S), not sweeps(O,Ty,X,M,S), not pinned(O,X,S).
-candidate(O,g(Ty,X,back,M),S) :- move(O,Ty,X,M,S), sweeps(O,Ty,X,M,S), not pinned(O,X,S), not raised(O,X,S).
+candidate(O,g(Ty,X,front,M),S) :- move(O,Ty,X,M,S), make_candidates, not sweeps(O,Ty,X,M,S).
+candidate(O,g(Ty,X,front,M),S) :- move(O,Ty,X,M,S), make_candidates, sweeps(O,Ty,X,M,S), not pinned(O,X,S).
+candidate(O,g(Ty,X,back,M),S) :- move(O,Ty,X,M,S), make_candidates, not sweeps(O,Ty,X,M,S), not pinned(O,X,S).
+candidate(O,g(Ty,X,back,M),S) :- move(O,Ty,X,M,S), make_candidates, sweeps(O,Ty,X,M,S), not pinned(O,X,S), not raised(O,X,S).
 
 % ---- Grasps: the candidates that no constraint file excludes (one hand,
 % fixed ends). An operation needs at least one. Shown to the driver only
@@ -119,6 +121,24 @@ blocked(O,S) :- applicable(O,S), not knotting, not graspable(O,S).
 allowed(O,G,S) :- report_grasps, candidate(O,G,S), not excluded(O,G,S).
 grasp(O,g(Ty,X,either,M),S) :- allowed(O,g(Ty,X,front,M),S), allowed(O,g(Ty,X,back,M),S).
 grasp(O,g(Ty,X,Sd,M),S) :- allowed(O,g(Ty,X,Sd,M),S), opposite(Sd,Sd2), not allowed(O,g(Ty,X,Sd2,M),S).
+
+% ---- The candidates are made only where they can change anything: when
+% the grasps are reported, or when a file may exclude one and an instance
+% is blocked without a grasp (not in a knotting search, where the CO
+% inverse needs the grasp). A file that excludes grasps says
+% `excludes_grasps` (fixed_ends.lp, one_hand.lp; the driver says it for the
+% user's own files). Otherwise an instance has a grasp exactly when it has a
+% candidate: its front one, when a move sweeps nothing through the grasp
+% point (free/2) or when the held segment is not pinned. Decided from the
+% moves alone, the targets' lie looked at only for the sweeping moves of an
+% instance that has no free one.
+make_candidates :- report_grasps.
+make_candidates :- excludes_grasps, not knotting.
+held(O,X,S) :- move(O,_,X,_,S), make_candidates.
+held(O,X,S) :- sweeps(O,_,X,_,S), not free(O,S), not make_candidates, not knotting.
+free(O,S) :- move(O,Ty,X,M,S), not sweeps(O,Ty,X,M,S), not make_candidates, not knotting.
+graspable(O,S) :- free(O,S).
+graspable(O,S) :- move(O,Ty,X,M,S), sweeps(O,Ty,X,M,S), not free(O,S), not pinned(O,X,S), not make_candidates, not knotting.
 
 % ---- The inverse step (knotting, section V and Fig. 6(a)): the CO inverse of
 % O acts on the successor and recreates the crossings O removes. For each of

@@ -45,20 +45,20 @@ link(P,Q,O,S) :- skip(P,Q,O,S), not gone(Q,O,S).
 
 % Swapping the symbols of segment P-Q: the block P Q becomes Q P, between the
 % kept symbols before P and after Q (a neighbouring swapped block leads with
-% its second symbol).
-first(P,O,S) :- swaps(O,P,_,S).
-second(Q,O,S) :- swaps(O,_,Q,S).
+% its second symbol). first/2 and second/2 are asked only of the symbols
+% next to a block, moved/3 only of the symbols a removal relinks.
 before(A,P,O,S) :- swaps(O,P,_,S), segment(A,P,S), not gone(A,O,S).
 before(A,P,O,S) :- swaps(O,P,_,S), link(A,P,O,S).
 beyond(Q,R,O,S) :- swaps(O,_,Q,S), segment(Q,R,S), not gone(R,O,S).
 beyond(Q,R,O,S) :- swaps(O,_,Q,S), link(Q,R,O,S).
-block_head(R,H,O,S) :- beyond(_,R,O,S), swaps(O,R,H,S).
-block_head(R,R,O,S) :- beyond(_,R,O,S), not first(R,O,S).
-moved(P,O,S) :- first(P,O,S).
-moved(Q,O,S) :- second(Q,O,S).
-moved(A,O,S) :- before(A,_,O,S).
+first(R,O,S) :- beyond(_,R,O,S), swaps(O,R,_,S).
+second(A,O,S) :- before(A,_,O,S), swaps(O,_,A,S).
+moved(P,O,S) :- link(P,_,O,S), swaps(O,P,_,S).
+moved(Q,O,S) :- link(Q,_,O,S), swaps(O,_,Q,S).
+moved(A,O,S) :- link(A,_,O,S), before(A,_,O,S).
 
 relink(Q,P,O,S) :- swaps(O,P,Q,S).
-relink(P,H,O,S) :- swaps(O,P,Q,S), beyond(Q,R,O,S), block_head(R,H,O,S).
+relink(P,H,O,S) :- swaps(O,P,Q,S), beyond(Q,R,O,S), swaps(O,R,H,S).
+relink(P,R,O,S) :- swaps(O,P,Q,S), beyond(Q,R,O,S), not first(R,O,S).
 relink(A,Q,O,S) :- swaps(O,P,Q,S), before(A,P,O,S), not second(A,O,S).
 relink(P,Q,O,S) :- link(P,Q,O,S), not moved(P,O,S).

@@ -56,6 +56,8 @@ class Setting:
         if self.one_hand:
             files.append("one_hand.lp")
         facts = "".join(f"fixed({end}).\n" for end in self.fixed) + ("knotting.\n" if self.knotting else "")
+        if self.extra:  # the user's rules may exclude grasps or read the candidates (grasps.lp)
+            facts += "make_candidates.\n"
         texts = [encoding_text(f) for f in files] + [user_encoding(path) for path in self.extra]
         return "\n".join(texts) + "\n" + facts
 
@@ -106,8 +108,9 @@ class Decoder:
 
 
 def _path_facts(s: int, path: Codes) -> str:
+    """One fact with a pool of the state's links: half the text of a fact a link, parsed twice as fast."""
     chain = (0, *path, 1)
-    return "".join(f"path({s},{a},{b})." for a, b in zip(chain, chain[1:]))
+    return "path(" + ";".join(f"{s},{a},{b}" for a, b in zip(chain, chain[1:])) + ")."
 
 
 class Transitions:

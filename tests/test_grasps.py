@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 import pytest
 
 from knotasp.examples import resolve_state
@@ -18,7 +21,8 @@ from knotasp.patterns import (
     patterns,
     target_words,
 )
-from knotasp.solver import Setting, plans, successors
+from knotasp.random_states import random_state
+from knotasp.solver import Setting, Transitions, codes, plans, signs_of, successors
 
 ALL_OPS = Setting(("UO_I", "UO_II", "UO_IV", "AO_III"))
 EMPTY = parse_state("")
@@ -245,3 +249,29 @@ def test_docs_show_the_generated_pattern_table(table):
     docs = (Path(__file__).parents[1] / "docs" / "grasp-patterns.md").read_text()
     assert format_pattern_table(patterns(table)) in docs
     assert format_pattern_table(table) in docs
+
+
+def readme_operation() -> str:
+    """The README's uo_iv2.lp: an operation whose one move sweeps, so its held segment's lie decides."""
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    return re.search(r"```lp\n(% uo_iv2\.lp.*?)```", readme, re.S).group(1)
+
+
+@pytest.mark.parametrize(
+    "setting",
+    [ALL_OPS, Setting(("UO_I", "UO_II", "UO_IV"), knotting=True)],
+    ids=["unknotting", "knotting"],
+)
+def test_an_instance_has_a_grasp_exactly_when_its_candidates_say_so(setting):
+    """Without candidates (nothing excludes a grasp, none reported) the same instances are blocked."""
+    state = random_state(8, 1)
+    states = [codes(s) for s in explore(state, setting).successors]
+    signs = signs_of(state)
+    found = []
+    for made in ("", "make_candidates.\n"):
+        program = Transitions(setting, signs)
+        program.program += readme_operation() + made  # UO_IV2 as if built in
+        found.append([[(str(step), path) for step, path in out] for out in program.expand(states)])
+    assert found[0] == found[1]
+    assert any("UO_IV2" in step for out in found[0] for step, _ in out)
+    assert sum(len(out) for out in found[0]) > len(states)

@@ -6,8 +6,9 @@
 
 operation(ao_iii, ao_iii, 4).  % name, inverse, place in the successor order
 
-valid_triangle(F,S) :- triangle(F,_,_,S), crossing(V) : corner(F,V,S);
-    side(F,A,S), kind(A,uu,S); side(F,B,S), kind(B,ll,S); side(F,M,S), kind(M,mixed,S).
+% Three sides of three kinds are three segments, so no corner is an end (a
+% face reaches an end along both darts of its terminal segment).
+valid_triangle(F,S) :- triangle(F,_,_,S), side(F,A,S), kind(A,uu,S); side(F,B,S), kind(B,ll,S); side(F,M,S), kind(M,mixed,S).
 triangle_of(ao_iii(I,J,K),F,S) :- valid_triangle(F,S), corner(F,I,S), corner(F,J,S), corner(F,K,S), I < J, J < K.
 applicable(O,S) :- triangle_of(O,_,S).
 swaps(O,P,Q,S) :- triangle_of(O,F,S), side(F,P,S), segment(P,Q,S).
