@@ -66,6 +66,11 @@ def _planning_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="one cheapest plan: fewest steps, then fewest changes of grasp side, then fewest Type-A grasps",
     )
+    p.add_argument(
+        "--count-plans",
+        action="store_true",
+        help="solve: only how many plans there are, counted without making them (for big graphs)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--dot", metavar="FILE", help="also write the state graph as Graphviz DOT")
     p.add_argument("--png", metavar="FILE", help="also draw the state graph (levels by crossings, rope drawings)")
@@ -114,7 +119,28 @@ def _progress() -> Callable[[str], None]:
     return show
 
 
+def _run_counting(args: argparse.Namespace) -> int:
+    """``solve --count-plans``: the graph as ``graph`` prints it, and the number of plans."""
+    if args.command != "solve" or args.best or args.highlight_plan is not None or args.dot or args.png or args.svg:
+        raise UsageError("--count-plans goes with solve, without --best, --highlight-plan or pictures")
+    result = solve(_problem(args), progress=_progress(), count_only=True)
+    if sys.stderr.isatty():
+        print("\r\033[K", end="", file=sys.stderr)
+    if args.json:
+        out = json.loads(to_json(result, False))
+        out["counts"]["plans"] = result.plan_count
+        print(json.dumps(out, indent=1))
+    else:
+        print(to_text(result, False) + f"\n\n{result.plan_count} plans within horizon {args.horizon}")
+    if not result.plan_count:
+        print(f"knotasp: no plan within horizon {args.horizon}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _run_planning(args: argparse.Namespace) -> int:
+    if args.count_plans:
+        return _run_counting(args)
     with_plans = args.command == "solve" or args.highlight_plan is not None
     progress = _progress()
     result = solve(_problem(args), with_plans=with_plans, progress=progress)

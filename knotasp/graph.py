@@ -11,14 +11,22 @@ numbered as in crossing-states.md §4.
 
 from __future__ import annotations
 
+import multiprocessing
 from collections import deque
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 from knotasp.identity import Key, identity_key
 from knotasp.notation import State
 from knotasp.operations import Step
 from knotasp.solver import BATCH_STATES, Codes, Decoder, Edge, Setting, Transitions, codes, signs_of
+
+# A level of at least this many batches is shared with a second process (both cores): below
+# it, starting the process and sending the states cost more than the second core gives.
+SHARED_BATCHES = 2
+HELPER_SHARE = 0.6  # of a shared level's batches (measured: docs/benchmarks.md)
+Found = list[list[tuple[Step, Codes]]]  # the successors of each state of a batch
 
 
 class GraphTooLarge(RuntimeError):
@@ -83,6 +91,61 @@ class Explored:
         return {s for s, d in start.items() if s in goal and d + goal[s] <= horizon}
 
 
+_helper_program: Transitions | None = None  # the second process's own transition program
+
+
+def _start_helper(setting: Setting, signs: dict[int, int]) -> None:
+    global _helper_program
+    _helper_program = Transitions(setting, signs)
+
+
+def _expand_in_helper(batches: list[list[Codes]], grasps: bool) -> tuple[list[Found], int]:
+    assert _helper_program is not None
+    before = _helper_program.atoms
+    return [_helper_program.expand(batch, grasps) for batch in batches], _helper_program.atoms - before
+
+
+class Helper:
+    """A second process with its own clingo that expands every other batch of a large level."""
+
+    def __init__(self, setting: Setting, signs: dict[int, int]):
+        # fork: the child starts with the package imported and the program text made
+        context = multiprocessing.get_context("fork")
+        self.pool = ProcessPoolExecutor(1, mp_context=context, initializer=_start_helper, initargs=(setting, signs))
+
+    def submit(self, batches: list[list[Codes]], grasps: bool) -> Future:
+        return self.pool.submit(_expand_in_helper, batches, grasps)
+
+    def close(self) -> None:
+        self.pool.shutdown()
+
+
+def _expanded(
+    program: Transitions, batches: Sequence[list[Codes]], grasps: bool, helper: Helper | None
+) -> Iterator[tuple[list[Codes], Found]]:
+    """Each batch with its successors, in batch order; with ``helper``, its share of them is done there."""
+    if helper is None or len(batches) < SHARED_BATCHES:
+        for batch in batches:
+            yield batch, program.expand(batch, grasps)
+        return
+    # The helper takes HELPER_SHARE of the batches, spread over the level: this process also
+    # merges and decodes every successor, so it expands fewer.
+    theirs = [i for i in range(len(batches)) if int((i + 1) * HELPER_SHARE) > int(i * HELPER_SHARE)]
+    future = helper.submit([batches[i] for i in theirs], grasps)
+    ours = set(range(len(batches))) - set(theirs)
+    mine = {i: program.expand(batches[i], grasps) for i in sorted(ours)}
+    found, atoms = future.result()
+    program.atoms += atoms
+    program.expanded += sum(len(batches[i]) for i in theirs)
+    sent = dict(zip(theirs, found))
+    steps: dict[Step, Step] = {}  # the helper's steps arrive as copies: one object a step
+    for i, batch in enumerate(batches):
+        if i in mine:
+            yield batch, mine.pop(i)
+        else:
+            yield batch, [[(steps.setdefault(step, step), path) for step, path in out] for out in sent.pop(i)]
+
+
 def explore(
     start: State,
     setting: Setting,
@@ -90,39 +153,49 @@ def explore(
     progress: Callable[[int, int], None] | None = None,
     batch_states: int = BATCH_STATES,
     grasps: bool = False,
+    processes: int = 1,
 ) -> Explored:
     """Breadth-first search of every state reachable from ``start``, a level (or batch) per clingo call.
 
     With ``grasps``, every step carries its grasps (the planner asks for them only for plan steps).
+    ``processes=2`` shares every level of two batches or more with a second process (both cores);
+    the graph, its order and its counts are the same.
     """
     explored = Explored(start)
     signs = signs_of(start)
     program, decode = Transitions(setting, signs), Decoder(signs)
+    helper: Helper | None = None
     seen: dict[Codes, State] = {codes(start): start}
     frontier = [codes(start)]
-    while frontier:
-        following: list[Codes] = []
-        for first in range(0, len(frontier), batch_states):
-            batch = frontier[first : first + batch_states]
-            for path, found in zip(batch, program.expand(batch, grasps)):
-                out = []
-                for step, new in found:
-                    state = seen.get(new)
-                    if state is None:
-                        if len(seen) >= max_states:
-                            explored.atoms, explored.expanded = program.atoms, program.expanded
-                            raise GraphTooLarge(
-                                f"more than {max_states} states are reachable from {start.ascii()} "
-                                f"({len(explored.successors)} expanded); raise --max-states or restrict --ops",
-                                explored,
-                            )
-                        state = seen[new] = decode(new)
-                        following.append(new)
-                    out.append((step, state))
-                explored.successors[seen[path]] = out
-            if progress:
-                progress(len(explored.successors), len(seen))
-        frontier = following
+    try:
+        while frontier:
+            following: list[Codes] = []
+            batches = [frontier[first : first + batch_states] for first in range(0, len(frontier), batch_states)]
+            if processes > 1 and helper is None and len(batches) >= SHARED_BATCHES:
+                helper = Helper(setting, signs)
+            for batch, found in _expanded(program, batches, grasps, helper):
+                for path, out_found in zip(batch, found):
+                    out = []
+                    for step, new in out_found:
+                        state = seen.get(new)
+                        if state is None:
+                            if len(seen) >= max_states:
+                                explored.atoms, explored.expanded = program.atoms, program.expanded
+                                raise GraphTooLarge(
+                                    f"more than {max_states} states are reachable from {start.ascii()} "
+                                    f"({len(explored.successors)} expanded); raise --max-states or restrict --ops",
+                                    explored,
+                                )
+                            state = seen[new] = decode(new)
+                            following.append(new)
+                        out.append((step, state))
+                    explored.successors[seen[path]] = out
+                if progress:
+                    progress(len(explored.successors), len(seen))
+            frontier = following
+    finally:
+        if helper is not None:
+            helper.close()
     explored.atoms, explored.expanded = program.atoms, program.expanded
     return explored
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from knotasp.graph import Explored, Graph, build_graph, explore
 from knotasp.identity import identity_key
 from knotasp.notation import State
-from knotasp.solver import Plan, Setting, plans, signs_of, with_grasps
+from knotasp.solver import Plan, Setting, count_plans, plans, signs_of, with_grasps
 
 
 class NoPlan(RuntimeError):
@@ -43,6 +43,7 @@ class Result:
     graph: Graph
     explored: Explored
     plans: list[Plan] = field(default_factory=list)
+    plan_count: int | None = None  # with count_only: how many plans there are, none of them made
 
 
 def _reversed(plan: Plan) -> Plan:
@@ -68,8 +69,12 @@ def solve(
     problem: Problem,
     with_plans: bool = True,
     progress: Callable[[str], None] | None = None,
+    count_only: bool = False,
 ) -> Result:
-    """The state graph of ``problem`` and, if asked, all its plans within the horizon."""
+    """The state graph of ``problem`` and, if asked, all its plans within the horizon.
+
+    With ``count_only`` (and ``with_plans``), only how many plans there are (``Result.plan_count``).
+    """
     search_start, search_goal = (problem.goal, problem.start) if problem.knotting else (problem.start, problem.goal)
     report = progress or (lambda _: None)
     setting = replace(problem.setting, knotting=problem.knotting)
@@ -88,7 +93,10 @@ def solve(
         )
     graph = build_graph(explored, goals, problem.identity, problem.count, problem.knotting)
     result = Result(problem, graph, explored)
-    if with_plans:
+    if with_plans and count_only:
+        edges = explored.edges(explored.within(goals, problem.horizon))
+        result.plan_count = count_plans(edges, search_start, goals, problem.horizon)
+    elif with_plans:
         # The planning frame grounds only the states a plan within the horizon can visit.
         edges = explored.edges(explored.within(goals, problem.horizon))
         if problem.best:  # the cheapest plan is chosen over the grasps of every step

@@ -283,6 +283,21 @@ def _read_plan(model: clingo.Model, edges: Sequence[Edge], start: State) -> Plan
     return Plan(tuple(s for s, _, _ in path), (start, *(b for _, _, b in path)), grasps, cost)
 
 
+def count_plans(edges: Sequence[Edge], start: State, goals: set[State], horizon: int) -> int:
+    """How many plans ``plans`` would give, counted by clingo without reading any of them."""
+    if start in goals:
+        return 1
+    ctl = _plan_control(edges, start, goals, best=False)
+    total = 0
+    for t in range(1, horizon + 1):
+        ctl.ground([("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])])
+        ctl.assign_external(clingo.Function("query", [clingo.Number(t - 1)]), False)
+        ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
+        ctl.solve()
+        total += int(ctl.statistics["summary"]["models"]["enumerated"])
+    return total
+
+
 def plans(
     edges: Sequence[Edge],
     start: State,
