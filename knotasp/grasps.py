@@ -31,11 +31,42 @@ TYPES = ("b", "c", "a")
 MOTIONS = ("along", "across", "swing", "twist")
 ENDS = {"el": "E_l", "er": "E_r"}
 
-Node = str  # an ASP node of the state path: "el", "er" or "p(3,u)"
 
+class Node(str):
+    """An ASP node of the state path, read once from its term: an end or a passage.
 
-def _node(symbol: clingo.Symbol) -> Node:
-    return str(symbol)
+    It is the node's text as ASP writes it (``el``, ``er``, ``p(3,u)``), so nodes compare and
+    sort as that text (the grasp preference of :func:`rank` depends on it), and it carries the
+    passage's ``label`` and ``part`` (None for an end), so nothing parses the text again.
+    """
+
+    label: int | None
+    part: str | None
+
+    def __new__(cls, text: str, label: int | None = None, part: str | None = None) -> Node:
+        node = super().__new__(cls, text)
+        node.label, node.part = label, part
+        return node
+
+    def __getnewargs__(self) -> tuple:  # pickled with its passage
+        return (str(self), self.label, self.part)
+
+    @classmethod
+    def passage(cls, label: int, part: str) -> Node:
+        return cls(f"p({label},{part})", label, part)
+
+    @classmethod
+    def from_symbol(cls, symbol: clingo.Symbol) -> Node:
+        if symbol.name == "p":
+            label, part = symbol.arguments
+            return cls.passage(label.number, part.name)
+        if symbol.name not in ENDS or symbol.arguments:
+            raise ValueError(f"not a node el, er or p(C,u|l): {symbol}")
+        return cls(symbol.name)
+
+    @property
+    def is_end(self) -> bool:
+        return self.label is None
 
 
 def _point(symbol: clingo.Symbol) -> tuple[int, str]:
@@ -66,11 +97,11 @@ class Grasp:
         kind, target, side, motion = term.arguments
         fields: dict = {"type": kind.name, "side": side.name, "motion": motion.name}
         if target.name == "seg":
-            fields["segment"] = tuple(_node(a) for a in target.arguments)
+            fields["segment"] = tuple(Node.from_symbol(a) for a in target.arguments)
         elif target.name == "part":
             level, seg = target.arguments
             fields["part"] = level.name
-            fields["segment"] = tuple(_node(a) for a in seg.arguments)
+            fields["segment"] = tuple(Node.from_symbol(a) for a in seg.arguments)
         elif target.name == "point":
             fields["point"] = _point(target)
             fields["position"] = None  # a dividing point, not a place along a segment
@@ -91,10 +122,9 @@ class Grasp:
 
     def symbol(self, node: Node, state: State) -> str:
         """An ASP node as the ASCII token of ``state`` (``3u-``), ``E_l`` or ``E_r``."""
-        if node in ENDS:
+        if node.label is None or node.part is None:
             return ENDS[node]
-        label, part = node[2:-1].split(",")  # p(C,X), as _node wrote it
-        return Passage(int(label), part, state.sign(int(label))).ascii()
+        return Passage(node.label, node.part, state.sign(node.label)).ascii()
 
     def _point_token(self, point: tuple[int, str], state: State) -> str:
         label, part = point

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from itertools import pairwise
 
-from knotasp.grasps import Grasp, parse_grasps
+from knotasp.grasps import Grasp, Node, parse_grasps
 from knotasp.notation import State, parse_state
 from knotasp.operations import Step
 from knotasp.solver import Setting, successors
@@ -64,24 +64,24 @@ def canonical_states(operation: str) -> list[tuple[State, bool]]:
     return [(s, False) for s in states] + [(mirror(s), True) for s in states]
 
 
-def _nodes(state: State) -> list[str]:
-    return ["el", *(f"p({p.label},{p.part})" for p in state), "er"]
+def _nodes(state: State) -> list[Node]:
+    return [Node("el"), *(Node.passage(p.label, p.part) for p in state), Node("er")]
 
 
-def _segments(state: State) -> list[tuple[str, str]]:
+def _segments(state: State) -> list[tuple[Node, Node]]:
     nodes = _nodes(state)
     return list(pairwise(nodes))
 
 
-def _part(node: str) -> str | None:
-    return None if node in ("el", "er") else node[-2]
+def _part(node: Node) -> str | None:
+    return node.part
 
 
-def _label(node: str) -> int | None:
-    return None if node in ("el", "er") else int(node[2:-3])
+def _label(node: Node) -> int | None:
+    return node.label
 
 
-def segment_kind(segment: tuple[str, str]) -> str:
+def segment_kind(segment: tuple[Node, Node]) -> str:
     """terminal, kink, uu, ll or mixed."""
     p, q = segment
     if "el" in segment or "er" in segment:
@@ -96,13 +96,13 @@ def _region(step: Step) -> set[int]:
     return set(step.crossings)
 
 
-def _levels(segment: tuple[str, str], region: set[int]) -> str:
+def _levels(segment: tuple[Node, Node], region: set[int]) -> str:
     """How a segment meets the crossing region: 'upper', 'lower' or 'upper and lower'."""
     parts = sorted({PASSAGE[_part(n)] for n in segment if _label(n) in region}, reverse=True)
     return " and ".join(parts)
 
 
-def _target_segments(step: Step, state: State, after: State) -> list[tuple[str, str]]:
+def _target_segments(step: Step, state: State, after: State) -> list[tuple[Node, Node]]:
     """The target segments of the instance, in rope order.
 
     UO_I: the kink; UO_IV: the terminal segment; UO_II: the two sides of the

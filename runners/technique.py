@@ -10,7 +10,7 @@ from knotasp.runners.observe import Observation
 from knotasp.runners.params import RunnerParams
 from knotasp.sim.world import Camera
 
-from knotasp.grasps import Grasp, default_grasp
+from knotasp.grasps import Grasp, Node, default_grasp
 from knotasp.notation import State
 from knotasp.operations import Step
 
@@ -87,14 +87,11 @@ def passage_index(state: State, label: int, part: str) -> int:
     return next(i for i, p in enumerate(state.passages) if p.label == label and p.part == part)
 
 
-def node_index(node: str, state: State) -> int:
+def node_index(node: Node, state: State) -> int:
     """Symbol index in ``state`` of an ASP node: -1 for E_l, len(state) for E_r."""
-    if node == "el":
-        return -1
-    if node == "er":
-        return len(state)
-    label, part = node[2:-1].split(",")
-    return passage_index(state, int(label), part)
+    if node.label is None or node.part is None:
+        return -1 if node == "el" else len(state)
+    return passage_index(state, node.label, node.part)
 
 
 def front_grasp(step: Step) -> Grasp:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pickle
 import re
 from pathlib import Path
 
@@ -37,7 +38,7 @@ def held_part(grasp: Grasp, crossing: int) -> str:
     if grasp.part is not None:
         return grasp.part[0]
     assert grasp.segment is not None
-    parts = {n[-2] for n in grasp.segment if n.startswith(f"p({crossing},")}
+    parts = {n.part for n in grasp.segment if n.label == crossing}
     assert len(parts) == 1, (grasp, crossing)
     return parts.pop()
 
@@ -114,7 +115,7 @@ def test_the_lower_side_of_a_bigon_or_the_mixed_side_of_a_triangle_is_never_move
             if step.op in ("UO_II", "AO_III"):
                 for g in parse_grasps(step.grasps):
                     if g.type in ("a", "b"):
-                        assert g.side == "front" and {n[-2] for n in g.segment} == {"u"}, (step, g)
+                        assert g.side == "front" and {n.part for n in g.segment} == {"u"}, (step, g)
 
 
 def test_no_crossing_point_is_grasped_and_twist_is_never_needed():
@@ -275,3 +276,15 @@ def test_an_instance_has_a_grasp_exactly_when_its_candidates_say_so(setting):
     assert found[0] == found[1]
     assert any("UO_IV2" in step for out in found[0] for step, _ in out)
     assert sum(len(out) for out in found[0]) > len(states)
+
+
+def test_a_grasp_term_is_read_once_into_typed_nodes():
+    grasp = Grasp.from_term("g(a,part(upper,seg(el,p(12,l))),front,across)")
+    first, second = grasp.segment or ()
+    assert (first, second) == ("el", "p(12,l)")  # nodes are their ASP text, and sort as it
+    assert (first.label, first.part, first.is_end) == (None, None, True)
+    assert (second.label, second.part, second.is_end) == (12, "l", False)
+    copy = pickle.loads(pickle.dumps(grasp))  # as the second process of explore sends it
+    assert copy == grasp and copy.segment is not None and copy.segment[1].label == 12
+    with pytest.raises(ValueError, match="not a node"):
+        Grasp.from_term("g(b,seg(x,p(1,u)),front,along)")
