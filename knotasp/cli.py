@@ -62,6 +62,13 @@ def _planning_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--max-states", type=_positive, default=100_000, help="stop exploring beyond this many states")
     p.add_argument(
+        "--processes",
+        type=int,
+        choices=(1, 2),
+        default=1,
+        help="2: a second process explores part of every large level (both cores; the same graph)",
+    )
+    p.add_argument(
         "--best",
         action="store_true",
         help="one cheapest plan: fewest steps, then fewest changes of grasp side, then fewest Type-A grasps",
@@ -105,7 +112,7 @@ def _problem(args: argparse.Namespace) -> Problem:
     identity = args.identity or ("labels" if goal.size > start.size else "shape")
     setting = Setting(ops, fixed, args.one_hand, extra=tuple(args.encoding))
     setting.program()  # read the user's encodings now, so that a bad one is reported first
-    return Problem(start, goal, setting, identity, args.count, args.horizon, args.max_states, best=args.best)
+    return Problem(start, goal, setting, identity, args.count, args.horizon, args.max_states, args.best, args.processes)
 
 
 def _progress() -> Callable[[str], None]:

@@ -25,7 +25,7 @@ from knotasp.solver import BATCH_STATES, Codes, Decoder, Edge, Setting, Transiti
 # A level of at least this many batches is shared with a second process (both cores): below
 # it, starting the process and sending the states cost more than the second core gives.
 SHARED_BATCHES = 2
-HELPER_SHARE = 0.6  # of a shared level's batches (measured: docs/benchmarks.md)
+HELPER_SHARE = 0.55  # of a shared level's batches: about what balances the two (docs/benchmarks.md)
 Found = list[list[tuple[Step, Codes]]]  # the successors of each state of a batch
 
 

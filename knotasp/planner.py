@@ -31,6 +31,7 @@ class Problem:
     horizon: int = 12
     max_states: int = 100_000
     best: bool = False  # one cheapest plan (encodings/best.lp) instead of all
+    processes: int = 1  # 2: a second process expands part of every large level (explore)
 
     @property
     def knotting(self) -> bool:
@@ -83,6 +84,7 @@ def solve(
         setting,
         problem.max_states,
         progress=lambda done, seen: report(f"exploring: {done} states expanded, {seen} seen"),
+        processes=problem.processes,
     )
     goal_key = identity_key(search_goal, problem.identity)
     goals = {s for s in explored.successors if identity_key(s, problem.identity) == goal_key}

@@ -93,3 +93,12 @@ def test_solve_count_plans_prints_the_count(capsys):
     assert '"plans": 111' in capsys.readouterr().out
     assert main(["solve", "fig1", "--count-plans", "--horizon", "2"]) == 1
     assert main(["graph", "fig1", "--count-plans"]) == 2
+
+
+def test_graph_with_two_processes_prints_the_same(capsys):
+    state = random_state(10, 1).ascii()  # 517 states: its larger levels are shared
+    printed = []
+    for processes in ("1", "2"):
+        assert main(["graph", state, "--ops", "UO_I,UO_II,UO_IV,AO_III", "--processes", processes]) == 0
+        printed.append(capsys.readouterr().out)
+    assert printed[0] == printed[1] and "states" in printed[0]
