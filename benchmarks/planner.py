@@ -1,9 +1,9 @@
 """Timing of `solve` and `graph` on the paper's examples and on random states.
 
-Run: python benchmarks/planner.py [--seeds 3] [--max-crossings 20] [--max-states 30000]
+Run: python benchmarks/planner.py [--seeds 3] [--max-crossings 20] [--max-states 30000] [--processes 2]
 Prints Markdown tables (seconds, states per second, ground atoms a state,
 peak memory, and the ratio to a plain-Python breadth-first search of the
-same graph measured in the same process). Each random graph runs in a child
+same graph measured in the same process, by wall time and by CPU time). Each random graph runs in a child
 process of its own (one at a time) so that its peak memory is its own.
 A measurement, not a test: nothing here asserts anything.
 """
@@ -110,12 +110,19 @@ def plain_graph(state: State, ops: tuple[str, ...]) -> tuple[int, int]:
     return len(seen), pairs
 
 
-def graph_case(n: int, seed: int, max_states: int) -> dict:
+def cpu_seconds() -> float:
+    """CPU time of this process and of its finished children (the second process of --processes 2)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def graph_case(n: int, seed: int, max_states: int, processes: int = 1) -> dict:
     """`knotasp graph STATE --ops UO_I,UO_II,UO_IV,AO_III --identity labels --count pairs` and the plain search."""
     state = random_state(n, seed)
-    started = time.perf_counter()
+    problem = Problem(state, EMPTY, Setting(ALL_OPS), "labels", "pairs", max_states=max_states, processes=processes)
+    started, cpu = time.perf_counter(), cpu_seconds()
     try:
-        result = solve(Problem(state, EMPTY, Setting(ALL_OPS), "labels", "pairs", max_states=max_states), False)
+        result = solve(problem, False)
     except GraphTooLarge as stopped:  # the rate and size over the states expanded before the limit
         part = stopped.explored
         return {
@@ -127,10 +134,10 @@ def graph_case(n: int, seed: int, max_states: int) -> dict:
             "atoms_per_state": part.atoms / part.expanded,
             "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         }
-    asp_s = time.perf_counter() - started
-    started = time.perf_counter()
+    asp_s, asp_cpu = time.perf_counter() - started, cpu_seconds() - cpu
+    started, cpu = time.perf_counter(), cpu_seconds()
     plain_states, plain_pairs = plain_graph(state, ALL_OPS)
-    plain_s = time.perf_counter() - started
+    plain_s, plain_cpu = time.perf_counter() - started, cpu_seconds() - cpu
     explored = result.explored
     return {
         "n": n,
@@ -140,6 +147,7 @@ def graph_case(n: int, seed: int, max_states: int) -> dict:
         "identical": (plain_states, plain_pairs) == (len(result.graph.states), len(result.graph.transitions)),
         "asp_s": asp_s,
         "plain_s": plain_s,
+        "cpu_ratio": asp_cpu / plain_cpu,
         "atoms_per_state": explored.atoms / explored.expanded,
         "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     }
@@ -208,27 +216,29 @@ def random_table(seeds: int, max_crossings: int) -> None:
         )
 
 
-def all_ops_table(seeds: int, max_crossings: int, max_states: int) -> None:
+def all_ops_table(seeds: int, max_crossings: int, max_states: int, processes: int = 1) -> None:
     print("\nThe whole graph with all four operations (labels/pairs), each case in a child process,")
     print(f"against a plain-Python breadth-first search in the same process; over {max_states} states: skipped.\n")
     print("| crossings | seed | states | pairs | same counts | graph s | states/s | atoms a state | peak MiB |", end="")
-    print(" plain s | ratio |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print(" plain s | ratio | CPU ratio |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in range(4, max_crossings + 1, 2):
         for seed in range(seeds):
             command = [sys.executable, __file__, "--case", str(n), str(seed), "--max-states", str(max_states)]
+            command += ["--processes", str(processes)]
             row = json.loads(subprocess.run(command, capture_output=True, text=True, check=True).stdout)
             if "over" in row:  # stopped at the limit: the rate over the states expanded until then
                 print(
                     f"| {n} | {seed} | > {row['over']} ({row['expanded']} expanded) | | | | "
-                    f"{row['states_per_s']:.0f} | {row['atoms_per_state']:.0f} | {row['peak_mib']:.0f} | | |",
+                    f"{row['states_per_s']:.0f} | {row['atoms_per_state']:.0f} | {row['peak_mib']:.0f} | | | |",
                     flush=True,
                 )
                 continue
             print(
                 f"| {n} | {seed} | {row['states']} | {row['pairs']} | {'yes' if row['identical'] else 'NO'} | "
                 f"{row['asp_s']:.2f} | {row['states'] / row['asp_s']:.0f} | {row['atoms_per_state']:.0f} | "
-                f"{row['peak_mib']:.0f} | {row['plain_s']:.2f} | {row['asp_s'] / row['plain_s']:.1f} |",
+                f"{row['peak_mib']:.0f} | {row['plain_s']:.2f} | {row['asp_s'] / row['plain_s']:.1f} | "
+                f"{row['cpu_ratio']:.1f} |",
                 flush=True,
             )
 
@@ -239,17 +249,18 @@ def main() -> None:
     parser.add_argument("--max-crossings", type=int, default=20)
     parser.add_argument("--max-states", type=int, default=30_000, help="skip all-operation graphs larger than this")
     parser.add_argument("--only", choices=("paper", "random", "all-ops"), help="one table only")
+    parser.add_argument("--processes", type=int, choices=(1, 2), default=1, help="explore with one or two processes")
     parser.add_argument("--case", type=int, nargs=2, metavar=("N", "SEED"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.case:
-        print(json.dumps(graph_case(*args.case, args.max_states)))
+        print(json.dumps(graph_case(*args.case, args.max_states, args.processes)))
         return
     if args.only in (None, "paper"):
         paper_table()
     if args.only in (None, "random"):
         random_table(args.seeds, args.max_crossings)
     if args.only in (None, "all-ops"):
-        all_ops_table(args.seeds, args.max_crossings, args.max_states)
+        all_ops_table(args.seeds, args.max_crossings, args.max_states, args.processes)
 
 
 if __name__ == "__main__":

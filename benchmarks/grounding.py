@@ -1,0 +1,59 @@
+"""The cost of grounding the transition program, state by state, on a fixed set of states.
+
+Run: python benchmarks/grounding.py [N SEED STATES]   (default: 12 1 1000)
+The first STATES states that the exploration of ``random_state(N, SEED)`` with
+all four operations expands are grounded and solved again in batches of
+``BATCH_STATES``, as ``explore`` does; printed: ground atoms a state and CPU
+milliseconds a state. CPU time on a shared machine varies by 20 % and more
+between runs; for a figure that does not, count instructions:
+
+    valgrind --tool=callgrind --callgrind-out-file=/dev/null --collect-atstart=no \\
+        --toggle-collect=clingo_control_add --toggle-collect=clingo_control_ground \\
+        --toggle-collect=clingo_control_solve --toggle-collect='clingo_solve_handle_*' \\
+        python benchmarks/grounding.py 12 1 300
+
+("Collected" is the instructions inside clingo; divide by the states.)
+A measurement, not a test.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import clingo
+
+from knotasp.graph import GraphTooLarge, explore
+from knotasp.random_states import random_state
+from knotasp.solver import BATCH_STATES, Setting, Transitions, _path_facts, codes, signs_of
+
+ALL_OPS = Setting(("UO_I", "UO_II", "UO_IV", "AO_III"))
+
+
+def main() -> None:
+    n, seed, count = (int(a) for a in sys.argv[1:4]) if len(sys.argv) > 3 else (12, 1, 1000)
+    state = random_state(n, seed)
+    try:
+        expanded = list(explore(state, ALL_OPS, max_states=count).successors)
+    except GraphTooLarge as stopped:
+        expanded = list(stopped.explored.successors)
+    batch_states = [codes(s) for s in expanded[:count]]
+    program = Transitions(ALL_OPS, signs_of(state)).program
+    atoms, started = 0, time.process_time()
+    for first in range(0, len(batch_states), BATCH_STATES):
+        batch = batch_states[first : first + BATCH_STATES]
+        ctl = clingo.Control(["--warn=none"])
+        ctl.add("base", [], program + "".join(_path_facts(s, p) for s, p in enumerate(batch)))
+        ctl.ground([("base", [])])
+        with ctl.solve(yield_=True) as handle:
+            for model in handle:
+                model.symbols(shown=True)
+        atoms += int(ctl.statistics["problem"]["lp"]["atoms"])
+    seconds = time.process_time() - started
+    k = len(batch_states)
+    print(f"{k} states of random_state({n}, {seed}): {atoms / k:.0f} ground atoms a state, ", end="")
+    print(f"{seconds / k * 1000:.3f} ms CPU a state")
+
+
+if __name__ == "__main__":
+    main()
