@@ -11,16 +11,18 @@ numbered as in crossing-states.md §4.
 
 from __future__ import annotations
 
-import multiprocessing
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from knotasp.identity import Key, identity_key
 from knotasp.notation import State
 from knotasp.operations import Step
 from knotasp.solver import BATCH_STATES, Codes, Decoder, Edge, Setting, Transitions, codes, signs_of
+
+if TYPE_CHECKING:
+    from concurrent.futures import Future
 
 # A level of at least this many batches is shared with a second process (both cores): below
 # it, starting the process and sending the states cost more than the second core gives.
@@ -109,6 +111,9 @@ class Helper:
     """A second process with its own clingo that expands every other batch of a large level."""
 
     def __init__(self, setting: Setting, signs: dict[int, int]):
+        import multiprocessing  # only for a second process: the imports cost a plain solve 10 %
+        from concurrent.futures import ProcessPoolExecutor
+
         # fork: the child starts with the package imported and the program text made
         context = multiprocessing.get_context("fork")
         self.pool = ProcessPoolExecutor(1, mp_context=context, initializer=_start_helper, initargs=(setting, signs))
