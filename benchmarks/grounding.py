@@ -1,10 +1,11 @@
 """The cost of grounding the transition program, state by state, on a fixed set of states.
 
 Run: python benchmarks/grounding.py [N SEED STATES]   (default: 12 1 1000)
-The first STATES states that the exploration of ``random_state(N, SEED)`` with
-all four operations expands are grounded and solved again in batches of
-``BATCH_STATES``, as ``explore`` does; printed: ground atoms a state and CPU
-milliseconds a state. CPU time on a shared machine varies by 20 % and more
+The first STATES states of the graph of ``random_state(N, SEED)`` with all
+four operations, in breadth-first order (found by the plain-Python search of
+``planner.py``, so that no other clingo call is counted), are grounded and
+solved in batches of ``BATCH_STATES``, as ``explore`` does; printed: ground
+atoms a state and CPU milliseconds a state. CPU time on a shared machine varies by 20 % and more
 between runs; for a figure that does not, count instructions:
 
     valgrind --tool=callgrind --callgrind-out-file=/dev/null --collect-atstart=no \\
@@ -22,23 +23,33 @@ import sys
 import time
 
 import clingo
+from planner import ALL_OPS, plain_successors  # benchmarks/planner.py, next to this file
 
-from knotasp.graph import GraphTooLarge, explore
+from knotasp.notation import State
 from knotasp.random_states import random_state
-from knotasp.solver import BATCH_STATES, Setting, Transitions, _path_facts, codes, signs_of
+from knotasp.solver import BATCH_STATES, Setting, Transitions, _path_facts, signs_of
 
-ALL_OPS = Setting(("UO_I", "UO_II", "UO_IV", "AO_III"))
+
+def first_states(state: State, count: int) -> list[tuple[int, ...]]:
+    """The first ``count`` states of the graph in breadth-first order, as node codes."""
+    signs = {p.label: p.sign for p in state.passages}
+    start = tuple((p.label, p.part) for p in state.passages)
+    seen, order = {start}, [start]
+    for word in order:
+        if len(order) >= count:
+            break
+        for new in sorted(plain_successors(word, signs, ALL_OPS)):
+            if new not in seen:
+                seen.add(new)
+                order.append(new)
+    return [tuple(2 * label + (part == "l") for label, part in word) for word in order[:count]]
 
 
 def main() -> None:
     n, seed, count = (int(a) for a in sys.argv[1:4]) if len(sys.argv) > 3 else (12, 1, 1000)
     state = random_state(n, seed)
-    try:
-        expanded = list(explore(state, ALL_OPS, max_states=count).successors)
-    except GraphTooLarge as stopped:
-        expanded = list(stopped.explored.successors)
-    batch_states = [codes(s) for s in expanded[:count]]
-    program = Transitions(ALL_OPS, signs_of(state)).program
+    batch_states = first_states(state, count)
+    program = Transitions(Setting(ALL_OPS), signs_of(state)).program
     atoms, started = 0, time.process_time()
     for first in range(0, len(batch_states), BATCH_STATES):
         batch = batch_states[first : first + BATCH_STATES]
