@@ -14,7 +14,9 @@ blocked(O,S) :- applicable(O,S), not moves_end(O,_,S).
 %       strand next to the crossing, carried across until the end is free.
 % grasps.lp yields a front b-grasp on the terminal segment exactly when it is
 % the upper part, and a front a-grasp on the upper part exactly when the
-% terminal segment is the lower one; every other candidate is excluded.
+% terminal segment is the lower one; every other candidate is excluded (so
+% the candidates are made, grasps.lp).
+excludes_grasps.
 fig6(O,g(b,X,front,along),S) :- candidate(O,g(b,X,front,along),S).
 fig6(O,g(a,part(upper,X),front,across),S) :- candidate(O,g(a,part(upper,X),front,across),S).
 excluded(O,G,S) :- candidate(O,G,S), not fig6(O,G,S).

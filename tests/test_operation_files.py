@@ -91,3 +91,13 @@ def test_a_misspelt_predicate_is_caught():
     typo = "move(O,b,seg(P,Q),along,S) :- terminal(O,P,Q,_,S), segmnet(P,Q,S).\n"
     messages = ground_messages(program + typo + _path_facts(0, codes(state)))
     assert any("does not occur in any rule head" in m and "segmnet(" in m for m in messages)
+
+
+def test_every_shipped_file_that_excludes_grasps_says_so():
+    """grasps.lp makes the candidate grasps only when some file says excludes_grasps."""
+    encodings = ROOT / "encodings"
+    for path in [*encodings.glob("*.lp"), *encodings.glob("operations/*.lp")]:
+        rules = [line for line in path.read_text().splitlines() if not line.lstrip().startswith("%")]
+        if any(re.match(r"\s*(co_)?excluded\(", line) and ":-" in line for line in rules):
+            assert "excludes_grasps." in rules, path.name
+    assert "excludes_grasps." in (encodings / "one_hand.lp").read_text().splitlines()
