@@ -18,7 +18,7 @@ from knotasp.convert import DOWN, UP, Joined
 from knotasp.graph import Explored, Graph, build_graph, explore
 from knotasp.identity import identity_key
 from knotasp.notation import State
-from knotasp.solver import Plan, Setting, plans, signs_of, with_grasps
+from knotasp.solver import Plan, Setting, count_plans, plans, signs_of, with_grasps
 
 
 class NoPlan(RuntimeError):
@@ -35,6 +35,7 @@ class Problem:
     horizon: int = 12
     max_states: int = 100_000
     best: bool = False  # one cheapest plan (encodings/best.lp) instead of all
+    processes: int = 1  # 2: a second process expands part of every large level (explore)
 
     @property
     def knotting(self) -> bool:
@@ -48,6 +49,7 @@ class Result:
     explored: Explored
     plans: list[Plan] = field(default_factory=list)
     convert: bool = False  # neither search alone reached the goal: plans mix UO and CO steps
+    plan_count: int | None = None  # with count_only: how many plans there are, none of them made
 
     @property
     def kind(self) -> str:
@@ -77,8 +79,12 @@ def solve(
     problem: Problem,
     with_plans: bool = True,
     progress: Callable[[str], None] | None = None,
+    count_only: bool = False,
 ) -> Result:
-    """The state graph of ``problem`` and, if asked, all its plans within the horizon."""
+    """The state graph of ``problem`` and, if asked, all its plans within the horizon.
+
+    With ``count_only`` (and ``with_plans``), only how many plans there are (``Result.plan_count``).
+    """
     search_start, search_goal = (problem.goal, problem.start) if problem.knotting else (problem.start, problem.goal)
     report = progress or (lambda _: None)
     setting = replace(problem.setting, knotting=problem.knotting)
@@ -87,14 +93,18 @@ def solve(
         setting,
         problem.max_states,
         progress=lambda done, seen: report(f"exploring: {done} states expanded, {seen} seen"),
+        processes=problem.processes,
     )
     goal_key = identity_key(search_goal, problem.identity)
     goals = {s for s in explored.successors if identity_key(s, problem.identity) == goal_key}
     if not goals:
-        return _convert(problem, explored, with_plans, report)
+        return _convert(problem, explored, with_plans, report, count_only)
     graph = build_graph(explored, goals, problem.identity, problem.count, problem.knotting)
     result = Result(problem, graph, explored)
-    if with_plans:
+    if with_plans and count_only:
+        edges = explored.edges(explored.within(goals, problem.horizon))
+        result.plan_count = count_plans(edges, search_start, goals, problem.horizon)
+    elif with_plans:
         # The planning frame grounds only the states a plan within the horizon can visit.
         edges = explored.edges(explored.within(goals, problem.horizon))
         if problem.best:  # the cheapest plan is chosen over the grasps of every step
@@ -120,7 +130,9 @@ def solve(
     return result
 
 
-def _convert(problem: Problem, explored: Explored, with_plans: bool, report: Callable[[str], None]) -> Result:
+def _convert(
+    problem: Problem, explored: Explored, with_plans: bool, report: Callable[[str], None], count_only: bool = False
+) -> Result:
     """Down from the start by UO steps, up to the goal by CO steps (``explored`` is the search already made).
 
     States are joined under relabel identity whatever ``problem.identity`` says (see knotasp.convert).
@@ -152,6 +164,9 @@ def _convert(problem: Problem, explored: Explored, with_plans: bool, report: Cal
     if not with_plans:
         return result
     edges = combined.edges(combined.within([goal], problem.horizon))
+    if count_only:
+        result.plan_count = count_plans(edges, start, {goal}, problem.horizon, [joined.part(e) for e in edges])
+        return result
     # The grasps of every transition within the horizon (--best chooses among them), asked of its own search.
     origins = [joined.origins[edge] for edge in edges]
     grasped = {

@@ -56,6 +56,8 @@ class Setting:
         if self.one_hand:
             files.append("one_hand.lp")
         facts = "".join(f"fixed({end}).\n" for end in self.fixed) + ("knotting.\n" if self.knotting else "")
+        if self.extra:  # the user's rules may exclude grasps or read the candidates (grasps.lp)
+            facts += "make_candidates.\n"
         texts = [encoding_text(f) for f in files] + [user_encoding(path) for path in self.extra]
         return "\n".join(texts) + "\n" + facts
 
@@ -106,8 +108,9 @@ class Decoder:
 
 
 def _path_facts(s: int, path: Codes) -> str:
+    """One fact with a pool of the state's links: half the text of a fact a link, parsed twice as fast."""
     chain = (0, *path, 1)
-    return "".join(f"path({s},{a},{b})." for a, b in zip(chain, chain[1:]))
+    return "path(" + ";".join(f"{s},{a},{b}" for a, b in zip(chain, chain[1:])) + ")."
 
 
 class Transitions:
@@ -283,6 +286,21 @@ def _read_plan(model: clingo.Model, edges: Sequence[Edge], start: State) -> Plan
     grasps = tuple(edges[e][0].grasps[used[t]] for t, e in chosen) if used else ()
     cost = (len(path), changes, type_a) if used else ()
     return Plan(tuple(s for s, _, _ in path), (start, *(b for _, _, b in path)), grasps, cost)
+
+
+def count_plans(edges: Sequence[Edge], start: State, goals: set[State], horizon: int, parts: Sequence[str] = ()) -> int:
+    """How many plans ``plans`` would give, counted by clingo without reading any of them."""
+    if start in goals:
+        return 1
+    ctl = _plan_control(edges, start, goals, best=False, parts=parts)
+    total = 0
+    for t in range(1, horizon + 1):
+        ctl.ground([("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])])
+        ctl.assign_external(clingo.Function("query", [clingo.Number(t - 1)]), False)
+        ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
+        ctl.solve()
+        total += int(ctl.statistics["summary"]["models"]["enumerated"])
+    return total
 
 
 def plans(

@@ -155,3 +155,11 @@ def test_bad_convert(argv, status, words, capsys):
 def test_no_common_state_is_no_plan():
     with pytest.raises(NoPlan, match="no common state"):
         solve(Problem(resolve_state("overhand"), resolve_state("figure-eight"), Setting(("UO_II",))))
+
+
+@pytest.mark.parametrize("setting", [DEFAULT, ONE_HAND], ids=["default ops", "one hand"])
+def test_counting_convert_plans_gives_the_number_enumerated(setting: Setting) -> None:
+    """`solve --count-plans` on a convert counts the plans the down-then-up frame enumerates."""
+    start, goal = resolve_state("overhand"), resolve_state("figure-eight")
+    problem = Problem(start, goal, setting)
+    assert solve(problem, count_only=True).plan_count == len(solve(problem).plans) > 0
