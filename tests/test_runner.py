@@ -15,6 +15,7 @@ from knotasp.runners.execute import Runner, in_goal_labels, right_end_first  # n
 from knotasp.runners.observe import observe  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
+from knotasp.runners.trials import TRIAL_START, trial_params  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
 from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
 
@@ -133,6 +134,17 @@ def test_a_tie_replanned_from_a_wrong_crossing_undoes_it_in_the_goals_labels(see
     labels = set(goal.crossings)
     for step, state in zip(plan.steps[first_co:], plan.states[first_co:]):
         assert set(state.crossings) <= labels and set(step.crossings) <= labels, (step, state)
+
+
+def test_a_tie_undoes_a_crossing_of_the_wrong_sign_and_finishes() -> None:
+    """Trial seed 7 of `knotasp trials tie fig7`: CO_IV(3) also flips crossing 2 (`1l- 2l+ 3l-
+    1u- 2u+ 3u-`, on no tying plan). The runner re-plans a convert from what it sees, undoes the
+    wrong crossings with UO_IV, makes them again with CO_IV and ties the goal."""
+    goal = resolve_state("fig7")
+    report = simulate("tie", goal, seed=7, params=trial_params(7), variation=TRIAL_START)
+    ops = [s["op"] for s in report["steps"]]
+    assert report["replans"] >= 1 and "UO_IV" in ops and ops[-1] == "CO_IV", report
+    assert report["success"] and report["true_final"] == goal.relabelled().ascii(), report
 
 
 def test_ties_the_overhand_of_fig7() -> None:
