@@ -114,10 +114,22 @@ def _skeleton(rope: np.ndarray, view: eye.View) -> np.ndarray:
     return np.column_stack([xy, view.height(pixels)])
 
 
-def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequence[State] = ()) -> Observation:
+# m of the rope a walk may leave out (the rope under the clamp, the smoothing of the traced line;
+# 3.0 cm at most over 109 right readings of recorded manipulation frames): the smallest curl of
+# this rope, a loop whose hole just closes, is about 2*pi*(2 radii) = 3.8 cm of it.
+UNSEEN_ROPE = 0.035
+
+
+def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequence[State] = (),
+            rope_length: float | None = None) -> Observation:  # fmt: skip
     """The eye's reading; where it is unsure, the one reading of its three-branch junctions
     whose state is among the ``candidates`` the runner expects (``knotasp.sim.hypotheses``), or
-    else the reading with a rope end that touches a strand freed first (``touching``)."""
+    else the reading with a rope end that touches a strand freed first (``touching``).
+
+    Given the rope's ``rope_length`` (m, the rig knows its rope), a plain reading whose walk
+    leaves more than ``UNSEEN_ROPE`` of it out is refused: the walk went straight through a
+    tangle, past a curl or crossings it did not see.  (An inferred reading may leave out a tip
+    slid under a strand; it is ``touching`` and decides nothing but the plan's prediction.)"""
     view = eye.View(depth, camera, 1.0)  # for heights only: the width is the trace's business
     rope = eye.colour_mask(rgb, eye.ROPE_HSV)
     skeleton = _skeleton(rope, view)
@@ -138,6 +150,9 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
     line, heights, marks = _polyline(traced)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
     arc = arc_length(line)
+    if rope_length is not None and not touching and rope_length - arc[-1] > UNSEEN_ROPE:
+        why = f"the walk covers {arc[-1]:.3f} m of the {rope_length:.3f} m rope: it left rope out"
+        return Observation(None, (*ambiguous, why), skeleton=skeleton, out_of_view=out_of_view)
     arcs = tuple(float(arc[m]) for m in marks)
     return Observation(traced.state, ambiguous, line, arcs, heights, skeleton, touching, out_of_view)
 

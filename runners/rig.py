@@ -76,7 +76,7 @@ class ArmWorld(RopeWorld):
             rgb, depth = self.picture()
             spoiled = unreadable(rgb, depth, float(self.camera.position[2]), self.check)
             if spoiled is None:
-                return observe(rgb, depth, self.camera, candidates), rgb
+                return observe(rgb, depth, self.camera, candidates, self.params.length), rgb
             kind, why = spoiled
             self.faults.notice(kind)
             self.say(f"unreadable frame ({why}); taking it again")

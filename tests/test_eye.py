@@ -37,6 +37,12 @@ def frame(name: str) -> tuple[np.ndarray, np.ndarray, eye.Camera, State, State]:
     return rgb, depth, camera, parse_state(true), previous
 
 
+def rope_length(name: str) -> float:
+    """The length of the rope a recorded frame shows (the rig knows its rope), from its vertices."""
+    with np.load(DATA / name) as saved:
+        return float(np.linalg.norm(np.diff(saved["vertices"], axis=0), axis=1).sum())
+
+
 def expected(previous: State) -> list[State]:
     """What a runner expects after a move from ``previous``: it, or one move on."""
     return [previous, *neighbours(previous)]
@@ -63,10 +69,26 @@ def test_the_runner_observes_such_a_view_with_the_line_to_grasp_on(name: str) ->
     rgb, depth, camera, truth, previous = frame(name)
     plain = observe(rgb, depth, camera)
     assert plain.state is None or plain.touching  # without candidates: unsure, or a guess flagged as one
-    seen = observe(rgb, depth, camera, expected(previous))
+    seen = observe(rgb, depth, camera, expected(previous), rope_length(name))
     assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
     assert seen.touching  # inferred, not seen: it may decide a step only as the plan's prediction
     assert len(seen.passage_arcs) == len(seen.state) and seen.length > 0.5  # a line to grasp on
+
+
+def test_a_walk_that_leaves_rope_out_is_refused() -> None:
+    """A figure-eight ravel left a small curl and three crossings so close together that the
+    plain eye walked straight through them (two crossings read, five true). The walk covered
+    4.5 cm less than the rope: more than a curl of it, so the runner's eye is unsure."""
+    from knotasp.runners.observe import UNSEEN_ROPE, observe
+
+    name = "figure-eight-s0-0026.npz"
+    rgb, depth, camera, truth, previous = frame(name)
+    plain = eye.perceive(rgb, depth, camera)
+    assert plain.state is not None and plain.state.size < truth.size  # what the rule is for
+    length = rope_length(name)
+    assert length - observe(rgb, depth, camera).length > UNSEEN_ROPE
+    seen = observe(rgb, depth, camera, expected(previous), length)
+    assert seen.state is None and "left rope out" in seen.ambiguous[-1]
 
 
 def test_a_tip_just_under_a_strand_cannot_be_decided_and_stays_unsure() -> None:
