@@ -12,7 +12,8 @@ trial rope, start and camera of each seed (``knotasp trials``), one run at a tim
 ``DIR/<knot>-s<seed>.json``.  ``score`` reads each frame with the plain eye (``perceive``) and
 with the candidate reader (``knotasp.sim.hypotheses.read_with_candidates``), whose candidates
 are what a runner knows: the eye's last clear reading in the same run and its one-step
-neighbours (:func:`knotasp.sim.hypotheses.neighbours`).  A reading is right if it is the true
+neighbours (:func:`knotasp.sim.hypotheses.neighbours`), and as the runner reads it
+(``knotasp.runners.observe``: the same candidates and the rope's length).  A reading is right if it is the true
 state relabelled, unsure if it gives no state, and WRONG otherwise (must stay 0).
 """
 
@@ -63,10 +64,11 @@ def verdict(read: State | None, truth: State) -> str:
 
 
 def score(directory: Path, show: bool) -> None:
+    from knotasp.runners.observe import observe
     from knotasp.sim.eye import perceive
     from knotasp.sim.hypotheses import neighbours, read_with_candidates, readings
 
-    tallies = {"plain": Counter(), "candidates": Counter(), "one story": Counter()}
+    tallies = {"plain": Counter(), "candidates": Counter(), "one story": Counter(), "runner": Counter()}
     reasons: Counter = Counter()
     runs: dict[str, list[Path]] = {}
     for path in sorted(directory.glob("*-s*-*.npz")):
@@ -84,7 +86,11 @@ def score(directory: Path, show: bool) -> None:
             hyp = read_with_candidates(rgb, depth, camera, candidates) if candidates else plain
             stories = readings(rgb, depth, camera).states
             alone = next(iter(stories)) if len(stories) == 1 else None
-            for name, read in (("plain", plain.state), ("candidates", hyp.state), ("one story", alone)):
+            with np.load(path) as saved:  # the rig knows its rope's length
+                length = float(np.linalg.norm(np.diff(saved["vertices"], axis=0), axis=1).sum())
+            runner = observe(rgb, depth, camera, candidates, length).state
+            readings_ = (("plain", plain.state), ("candidates", hyp.state), ("one story", alone), ("runner", runner))
+            for name, read in readings_:
                 tallies[name][verdict(read, truth)] += 1
             if plain.state is None:
                 reasons[plain.unsure.kind if plain.unsure else "?"] += 1

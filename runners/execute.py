@@ -25,7 +25,7 @@ from knotasp.runners.technique import Attempt, Context, StepFailed, Technique
 from knotasp.runners.techniques import technique_for
 from knotasp.sim.hypotheses import neighbours
 
-from knotasp.notation import Passage, State
+from knotasp.notation import State
 from knotasp.operations import Step
 from knotasp.planner import NoPlan, Problem, solve
 from knotasp.solver import Plan, Setting
@@ -87,13 +87,8 @@ def in_goal_labels(plan: Plan, goal: State) -> Plan:
     if first is None or last.relabelled() != goal.relabelled():
         return plan
     names = {p.label: g.label for p, g in zip(last.passages, goal.passages)}
-
-    def renamed(state: State) -> State:
-        return State(tuple(Passage(names[p.label], p.part, p.sign) for p in state.passages))
-
-    steps = [replace(step, crossings=tuple(names[c] for c in step.crossings)) for step in plan.steps[first:]]
-    states = [renamed(state) for state in plan.states[first:]]
-    return replace(plan, steps=(*plan.steps[:first], *steps), states=(*plan.states[:first], *states))
+    steps = (*plan.steps[:first], *(step.renamed(names) for step in plan.steps[first:]))
+    return replace(plan, steps=steps, states=(*plan.states[:first], *(s.renamed(names) for s in plan.states[first:])))
 
 
 @dataclass
