@@ -224,6 +224,7 @@ def simulate(
         "wall_seconds": round(time.perf_counter() - wall, 2),
         "stopped": None if stopped is None else {"by": stopped.reason, "exit_status": stopped.exit_status},
         "faults": world.faults.report(),
+        "foresight": runner.foresight.report() if runner.foresight is not None else None,
     }
 
 

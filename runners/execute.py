@@ -17,11 +17,13 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from knotasp.runners import corrections
+from knotasp.runners.foresight import FAR, Foresight
 from knotasp.runners.hand import Manipulator
+from knotasp.runners.model import ModelRope
 from knotasp.runners.observe import Observation
 from knotasp.runners.params import PARAMS, RunnerParams
 from knotasp.runners.rig import ArmWorld
-from knotasp.runners.technique import Attempt, Context, StepFailed, Technique
+from knotasp.runners.technique import Attempt, Context, Move, StepFailed, Technique
 from knotasp.runners.techniques import technique_for
 from knotasp.sim.hypotheses import neighbours
 
@@ -109,6 +111,8 @@ class Runner:
     def __post_init__(self) -> None:
         self.context = Context(self.params, self.goal, self.world.camera, self.say, self.dividing)
         self.hand = Manipulator(self.world, self.params, lambda caption: self.look(caption, attempts=1), self.say)
+        model = ModelRope(self.world.params, self.params, self.world.camera) if self.params.rollouts else None
+        self.foresight = Foresight(model, self.steps_left, self.say) if model is not None else None
 
     # --- looking ---------------------------------------------------------------------------
 
@@ -152,6 +156,15 @@ class Runner:
             raise NoPlan(f"no plan from {state.ascii()}")
         return in_goal_labels(right_end_first(result.plans), self.goal)
 
+    def steps_left(self, state: State) -> int:
+        """Steps of the plan the runner would take from ``state`` (foresight ranks moves by it)."""
+        if self.reached(state):
+            return 0
+        try:
+            return len(self.plan_from(state).steps)
+        except NoPlan:
+            return FAR
+
     def reached(self, state: State) -> bool:
         return state.relabelled() == self.goal.relabelled()
 
@@ -188,7 +201,7 @@ class Runner:
             if corrected is not None:
                 record.retries += corrected
             else:
-                move = technique.next_move(step, state, clear, Attempt(record.increments, shortening()))
+                move = self.next_move(technique, step, state, clear, Attempt(record.increments, shortening()))
                 record.retries += self.hand.carry(move, clear, obs)
                 if move.whole:  # remember where the end went (unless it slipped out), to draw it on from there
                     put = None if self.hand.slipped else move.put_down(clear)
@@ -196,6 +209,8 @@ class Runner:
                 carried += p.increment
                 pulled += move.length
             obs = self.look(caption, record, attempts=p.looks_in_step)
+            if self.foresight is not None:
+                self.foresight.check(obs.state)
             if obs.state is None or (obs.touching and (obs.state != predicted or self.reached(obs.state))):
                 # Mid-change the eye may stay unsure; the rope slides along itself, so the last
                 # clear view still says where to hold it.  A reading that needed a touching end
@@ -213,6 +228,21 @@ class Runner:
             if (rest := technique.remaining(step, state, obs)) is not None:
                 left.append(rest)
         raise StepFailed(f"{step}: no change of state after {carried:.2f} m")
+
+    def next_move(self, technique: Technique, step: Step, state: State, clear: Observation, attempt: Attempt) -> Move:
+        """The technique's move, or with foresight the best of its candidates in the model rope."""
+        if self.foresight is None:
+            return technique.next_move(step, state, clear, attempt)
+        return self.foresight.choose(technique.candidates(step, state, clear, attempt), clear, self.first_move)
+
+    def first_move(self, state: State, view: Observation) -> Move | None:
+        """The first move of the plan the runner would take from ``state``, seen as ``view``."""
+        try:
+            plan = self.plan_from(state)
+            step = plan.steps[0]
+            return technique_for(step.op, self.context).next_move(step, plan.states[0], view, Attempt(0))
+        except (NoPlan, StepFailed, IndexError):
+            return None
 
     def correct(self, step: Step, state: State, technique: Technique, clear: Observation, now: Observation,
                 pulled: float, unclear: int, put: tuple[np.ndarray, np.ndarray] | None) -> int | None:  # fmt: skip

@@ -65,6 +65,13 @@ class RunnerParams:
     lead_start: float = 0.01  # m along the end's line before a strand it meets counts
     place_step: float = 0.01  # m between the places tried for a crossing inside the knot
 
+    # --- moves rolled out in the hand's model of the rope (runners/model.py) ------------------
+    rollouts: bool = True  # choose a step's first move among candidates by rolling them out in the model
+    model_settle: float = 0.5  # s the model rope settles when laid and after a rolled-out move
+    model_speed: float = 0.05  # m/s the model hand moves at (the arm's carrying speed)
+    turn_angle: float = 0.35  # rad either side of a pull's planned direction that is tried as well
+    length_share: float = 0.3  # share of a move's planned length tried shorter and longer as well
+
     # --- corrective moves ----------------------------------------------------------------------
     push: float = 0.015  # m an end touching a strand is pushed sideways off it
     push_lift: float = 0.01  # m the pushed (or laid) end is lifted on the way

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from knotasp.runners.observe import Observation
@@ -72,6 +72,13 @@ class Technique:
     def next_move(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> Move:
         raise NotImplementedError
 
+    def candidates(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
+        """The moves worth trying in the model rope before one is made (``runners.foresight``):
+        the technique's own move first, then that move turned and stretched.  After the first
+        move of a step, only the own move: the increments go on with the move chosen."""
+        move = self.next_move(step, state, obs, attempt)
+        return [move] if attempt.done else [move, *variants(move, self.params)]
+
     def remaining(self, step: Step, state: State, obs: Observation) -> float | None:
         """Length (m) still to go, if the technique measures one (the runner watches it shrink)."""
         return None
@@ -80,6 +87,23 @@ class Technique:
         """Arc of the crossing the step's end is taken out of, if it moves an end through one
         (on an unclear view the runner then pushes that end off the strand it may lie against)."""
         return None
+
+
+def turned(v: np.ndarray, angle: float) -> np.ndarray:
+    """The plane vector ``v`` turned by ``angle`` rad anticlockwise."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+def variants(move: Move, p: RunnerParams) -> list[Move]:
+    """``move`` carried ``turn_angle`` either side of its way, and ``length_share`` shorter and longer."""
+    heading = move.heading
+    turns = [
+        replace(move, path=[turned(q, a) for q in move.path], heading=None if heading is None else turned(heading, a))
+        for a in (-p.turn_angle, p.turn_angle)
+    ]
+    stretches = [replace(move, path=[f * q for q in move.path]) for f in (1 - p.length_share, 1 + p.length_share)]
+    return turns + stretches
 
 
 def passage_index(state: State, label: int, part: str) -> int:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from knotasp.runners.corrections import turn_over
 from knotasp.runners.observe import Observation
-from knotasp.runners.technique import Attempt, Move, Technique, front_grasp
+from knotasp.runners.technique import Attempt, Move, Technique, front_grasp, variants
 
 from knotasp.notation import State
 from knotasp.operations import Step
@@ -31,6 +31,18 @@ class UncrossEnd(Technique):
         return obs.symbol_arc(terminal(step, state))
 
     def next_move(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> Move:
+        return self._moves(step, state, obs, attempt)[0]
+
+    def candidates(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
+        """An up-end's carry and its variants; at a kink's first move, and where its pulls have
+        stalled, both kink moves (the one the loop's length chooses first) and their variants."""
+        moves = self._moves(step, state, obs, attempt)
+        if len(moves) == 1 and (attempt.done or not moves[0].whole):  # a down-end's increments: no choice
+            return moves
+        return [*moves, *(v for m in moves for v in variants(m, self.params))]
+
+    def _moves(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
+        """The next move; at a kink's first move or stall, the other kink move after it."""
         front_grasp(step)  # the planner's grasp must be one the hand above can take
         p, done = self.params, attempt.done
         right = step.end == "right"
@@ -45,16 +57,17 @@ class UncrossEnd(Technique):
             # Held past the crossing, lifted and carried back over it by the end's length.
             at = s0 + outward * min(p.near, 0.5 * abs(tip - s0))
             reach = abs(tip - at) + p.near + p.increment * (done % p.pulls)
-            return Move(at, [-outward * reach * obs.tangent(s0, p.tangent_reach)], lift=p.up_end_lift, whole=True)
+            return [Move(at, [-outward * reach * obs.tangent(s0, p.tangent_reach)], lift=p.up_end_lift, whole=True)]
         behind = obs.symbol_arc(previous)
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         stalled = done >= p.pulls and done % p.pulls == 0 and not attempt.shortening
         if loop and (done == 0 or stalled):
             pull = abs(tip - s0) + p.near
             self.context.say(f"a kink: the end needs a pull of {pull:.2f} m, its loop is {abs(s0 - behind):.2f} m")
-            if done == 0 and pull <= p.loop_share * abs(s0 - behind):
-                # A long loop takes up what the hand pushes: the end is drawn out in one pull.
-                return Move(hold, [-outward * pull * obs.tangent(s0, p.tangent_reach)], lift=0.0)
+            # A long loop takes up what the hand pushes: the end is drawn out in one pull.
+            drawn = Move(hold, [-outward * pull * obs.tangent(s0, p.tangent_reach)], lift=0.0)
             # A short loop would be pushed round: it is turned over across the end's line.
-            return turn_over(obs, 0.5 * (behind + s0), obs.point(s0), outward * obs.tangent(s0, p.tangent_reach), p)
-        return Move(hold, [-outward * p.increment * obs.tangent(hold, p.tangent_reach)], lift=0.0)
+            turned = turn_over(obs, 0.5 * (behind + s0), obs.point(s0), outward * obs.tangent(s0, p.tangent_reach), p)
+            long_loop = done == 0 and pull <= p.loop_share * abs(s0 - behind)
+            return [drawn, turned] if long_loop else [turned, drawn]
+        return [Move(hold, [-outward * p.increment * obs.tangent(hold, p.tangent_reach)], lift=0.0)]
