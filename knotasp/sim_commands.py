@@ -321,6 +321,11 @@ def run_trials(args: argparse.Namespace) -> int:
             f"seeds {seeds[0]}-{seeds[-1]}{' (held out)' if s['held_out'] else ''}"
             + (f"; failed {s['failed_seeds']}" if s["failed_seeds"] else "")
         )
+        if (f := s["foresight"])["chosen"]:
+            print(
+                f"  foresight: {f['rolled']} moves rolled out, {f['chosen']} made on a prediction, "
+                f"{f['matched']} seen as predicted, {f['unseen']} unseen"
+            )
         for kind in args.faults:
             f = s["faults"][kind]
             print(f"  {kind}: {f['injected']} injected, {f['detected']} detected, {f['recovered']} recovered")

@@ -220,7 +220,15 @@ def summary(reports: Iterable[dict]) -> dict:
         "failed_seeds": sorted(r["seed"] for r in reports if not r["success"]),
         "held_out": bool(reports) and all(r["held_out"] for r in reports),
         "faults": fault_totals(reports),
+        "foresight": foresight_totals(reports),
     }
+
+
+def foresight_totals(reports: list[dict]) -> dict:
+    """Moves rolled out in the model rope, moves made on a prediction, and how many of those
+    predictions the next view confirmed or could not check, over all ``reports``."""
+    counts = [r["foresight"] for r in reports if r.get("foresight")]
+    return {key: sum(c[key] for c in counts) for key in ("rolled", "chosen", "matched", "unseen")}
 
 
 def fault_totals(reports: list[dict]) -> dict:

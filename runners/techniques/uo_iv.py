@@ -34,15 +34,20 @@ class UncrossEnd(Technique):
         return self._moves(step, state, obs, attempt)[0]
 
     def candidates(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
-        """An up-end's carry and its variants; at a kink's first move, and where its pulls have
-        stalled, both kink moves (the one the loop's length chooses first) and their variants."""
+        """At a step's first move, at every whole carry and where a kink's pulls have stalled: the
+        usual move, the others of ``_moves`` and the variants of every move longer than an
+        increment (turning or stretching a 2 cm pull decides nothing)."""
         moves = self._moves(step, state, obs, attempt)
-        if len(moves) == 1 and (attempt.done or not moves[0].whole):  # a down-end's increments: no choice
+        if len(moves) == 1 and attempt.done and not moves[0].whole:
             return moves
-        return [*moves, *(v for m in moves for v in variants(m, self.params))]
+        if len(moves) > 1 and attempt.done % self.params.pulls:  # pulling on past a stall: the two alone
+            return moves
+        return [*moves, *(v for m in moves if m.length > self.params.increment for v in variants(m, self.params))]
 
     def _moves(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
-        """The next move; at a kink's first move or stall, the other kink move after it."""
+        """The usual next move first.  At a down-end's first move, also the end drawn out in one
+        pull; where its pulls stall, the lifted carry and a pull more; at a kink's first move or
+        stall, both kink moves."""
         front_grasp(step)  # the planner's grasp must be one the hand above can take
         p, done = self.params, attempt.done
         right = step.end == "right"
@@ -53,21 +58,26 @@ class UncrossEnd(Technique):
         previous = end - 1 if right else end + 1
         loop = 0 <= previous < len(state) and state.passages[previous].label == step.crossings[0]
         up_end = state.passages[end].part == "u"  # the one-hand planner's ALONG grasp, b on the end
-        if up_end or (done >= p.pulls and not loop and not attempt.shortening):
-            # Held past the crossing, lifted and carried back over it by the end's length.
-            at = s0 + outward * min(p.near, 0.5 * abs(tip - s0))
-            reach = abs(tip - at) + p.near + p.increment * (done % p.pulls)
-            return [Move(at, [-outward * reach * obs.tangent(s0, p.tangent_reach)], lift=p.up_end_lift, whole=True)]
+        # Held past the crossing, lifted and carried back over it by the end's length.
+        at = s0 + outward * min(p.near, 0.5 * abs(tip - s0))
+        reach = abs(tip - at) + p.near + p.increment * (done % p.pulls)
+        carry = Move(at, [-outward * reach * obs.tangent(s0, p.tangent_reach)], lift=p.up_end_lift, whole=True)
+        if up_end:
+            return [carry]
         behind = obs.symbol_arc(previous)
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
+        increment = Move(hold, [-outward * p.increment * obs.tangent(hold, p.tangent_reach)], lift=0.0)
+        if done >= p.pulls and not loop and not attempt.shortening:
+            return [carry, increment]  # the pulls stalled: the end lifted out instead, or pulled on
         stalled = done >= p.pulls and done % p.pulls == 0 and not attempt.shortening
+        pull = abs(tip - s0) + p.near
+        # The end drawn out in one pull from behind, along its line at the crossing.
+        drawn = Move(hold, [-outward * pull * obs.tangent(s0, p.tangent_reach)], lift=0.0)
         if loop and (done == 0 or stalled):
-            pull = abs(tip - s0) + p.near
             self.context.say(f"a kink: the end needs a pull of {pull:.2f} m, its loop is {abs(s0 - behind):.2f} m")
-            # A long loop takes up what the hand pushes: the end is drawn out in one pull.
-            drawn = Move(hold, [-outward * pull * obs.tangent(s0, p.tangent_reach)], lift=0.0)
-            # A short loop would be pushed round: it is turned over across the end's line.
-            turned = turn_over(obs, 0.5 * (behind + s0), obs.point(s0), outward * obs.tangent(s0, p.tangent_reach), p)
+            # A long loop takes up what the hand pushes: drawn first.  A short loop would be
+            # pushed round: it is turned over across the end's line first.
+            over = turn_over(obs, 0.5 * (behind + s0), obs.point(s0), outward * obs.tangent(s0, p.tangent_reach), p)
             long_loop = done == 0 and pull <= p.loop_share * abs(s0 - behind)
-            return [drawn, turned] if long_loop else [turned, drawn]
-        return [Move(hold, [-outward * p.increment * obs.tangent(hold, p.tangent_reach)], lift=0.0)]
+            return [drawn, over] if long_loop else [over, drawn]
+        return [increment, drawn] if done == 0 else [increment]
