@@ -121,7 +121,7 @@ class ModelRope:
         if not np.isfinite(verts).all():
             return Rollout(move, None, "unstable")
         # A rope the camera does not see whole cannot be read: as bad as a wrong state.
-        if np.abs(verts[:, :2] - self.camera.position[:2]).max() > self.camera.half_view - p.view_margin:
+        if np.abs(verts[:, :2] - self.camera.position[:2]).max() > self.camera.half_view - p.seen_margin:
             return Rollout(move, None, "out of view")
         return Rollout(move, true_state(verts))
 
