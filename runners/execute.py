@@ -202,6 +202,9 @@ class Runner:
                 record.retries += corrected
             else:
                 move = self.next_move(technique, step, state, clear, Attempt(record.increments, shortening()))
+                if self.foresight is not None and self.foresight.prediction is not None:
+                    # What the model predicts is a state the view may well show: one more for the eye.
+                    self.expect(*(x for x in (record.before, expected, self.foresight.prediction) if x is not None))
                 record.retries += self.hand.carry(move, clear, obs)
                 if move.whole:  # remember where the end went (unless it slipped out), to draw it on from there
                     put = None if self.hand.slipped else move.put_down(clear)
