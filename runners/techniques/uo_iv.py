@@ -40,6 +40,10 @@ class UncrossEnd(Technique):
         moves = self._moves(step, state, obs, attempt)
         if len(moves) == 1 and attempt.done and not moves[0].whole:
             return moves
+        if moves[0].whole and moves[-1].length <= self.params.increment:
+            # A stalled down-end is pulled on unless the lifted carry is predicted to gain: the
+            # model has called a carry harmless that tangled the end in the world (seeds 11, 17).
+            moves = [moves[-1], *moves[:-1]]
         if len(moves) > 1 and attempt.done % self.params.pulls:  # pulling on past a stall: the two alone
             return moves
         return [*moves, *(v for m in moves if m.length > self.params.increment for v in variants(m, self.params))]
