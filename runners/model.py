@@ -104,6 +104,12 @@ class ModelRope:
             w.model.eq_data[e, 3:6] = verts[i] - hand
             w.data.eq_active[e] = 1
         w.data.mocap_pos[self.hand_mocap] = hand
+        w.data.mocap_quat[self.hand_mocap] = [1.0, 0.0, 0.0, 0.0]
+        turn = 0.0  # the hand turns about the vertical on the last leg, as ArmWorld.carry does
+        if move.heading is not None:
+            tangent = obs.tangent(move.at, p.tangent_reach)
+            turn = float(np.arctan2(move.heading[1], move.heading[0]) - np.arctan2(tangent[1], tangent[0]))
+            turn = (turn + np.pi) % (2 * np.pi) - np.pi
         waypoints = [hand + [0.0, 0.0, move.lift]]
         waypoints += [hand + [*np.asarray(q, dtype=float), move.lift] for q in move.path]
         last = np.asarray(move.path[-1], dtype=float)
@@ -112,8 +118,9 @@ class ModelRope:
             last = last + move.lift * leg / (np.linalg.norm(leg) + 1e-12)
         waypoints.append(hand + [*last, 0.0])
         position = hand
-        for goal in waypoints:
-            position = self._glide(position, goal)
+        last_leg = len(waypoints) - 2  # the leg to the last carried point, before coming down
+        for k, goal in enumerate(waypoints):
+            position = self._glide(position, goal, turn if k == last_leg else 0.0)
         for i in grip:
             w.data.eq_active[self.grips[i]] = 0
         w.settle(p.model_settle)
@@ -137,12 +144,17 @@ class ModelRope:
         heights = verts[:, 2] + self.world_params.radius
         return Observation(state, (), xy, arcs, heights, np.column_stack([xy, heights]))
 
-    def _glide(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        """Move the hand from ``start`` to ``goal`` at the hand's speed, stepping the rope."""
+    def _glide(self, start: np.ndarray, goal: np.ndarray, turn: float = 0.0) -> np.ndarray:
+        """Move the hand from ``start`` to ``goal`` at the hand's speed, turning it by ``turn``
+        rad about the vertical on the way, stepping the rope."""
         w = self.world
+        quat = w.data.mocap_quat[self.hand_mocap].copy()
+        yaw0 = 2.0 * float(np.arctan2(quat[3], quat[0]))
         steps = max(1, int(np.ceil(np.linalg.norm(goal - start) / self.params.model_speed / w.params.timestep)))
         for k in range(1, steps + 1):
             w.data.mocap_pos[self.hand_mocap] = start + (goal - start) * k / steps
+            yaw = yaw0 + turn * k / steps
+            w.data.mocap_quat[self.hand_mocap] = [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
             mujoco.mj_step(w.model, w.data)
         return goal
 
