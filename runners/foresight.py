@@ -43,8 +43,7 @@ class Foresight:
     def choose(self, moves: list[Move], obs: Observation, follow: Follow) -> Move:
         """The first of ``moves`` (the technique's order) predicted to get nearest the goal, in
         one move or, where the move leaves another state as far from it, in that move and the
-        one ``follow`` makes next; if none gets nearer, the technique's own move unless it is
-        predicted to get farther (then the shortest predicted to leave the state as it is)."""
+        one ``follow`` makes next; if none gets nearer, the first not predicted to get farther."""
         self.prediction = None
         if len(moves) == 1 or obs.state is None:
             return moves[0]
@@ -69,13 +68,9 @@ class Foresight:
         self.say("foresight: " + ", ".join(f"{n} x {s}" for s, n in seen.most_common()))
         best = min(range(len(moves)), key=lambda k: worth[k])
         if worth[best][0] >= now:
-            # Nothing gains: the technique's own move unless it is predicted to lose; then the
-            # smallest move that leaves the state as it is (the increments go on), else the
-            # first not predicted to lose.
-            same = [k for k, r in enumerate(rollouts) if r.state is not None and r.state.relabelled() == here]
+            # Nothing gains: the first move, in the technique's order, not predicted to lose (the
+            # technique's own move unless it is predicted to lose); the increments go on.
             safe = next((k for k in range(len(moves)) if lefts[k] <= now), 0)
-            safe = min(same, key=lambda k: moves[k].length) if same else safe
-            safe = 0 if lefts[0] <= now else safe
             self.say(f"foresight: no move gets nearer the goal in the model; move {safe + 1} of {len(moves)}")
             return moves[safe]
         self.prediction = rollouts[best].state
