@@ -78,9 +78,10 @@ def test_ravel_overhand_end_to_end() -> None:
 
 
 def test_recovers_when_the_rope_is_moved_between_steps() -> None:
-    """After step 1 the rope is taken and laid again as a kink of the other handedness, a state
-    on no plan from the overhand: the runner sees it, re-plans from it and still ravels the rope."""
-    kink = resolve_state("1u+ 1l+")
+    """After step 1 the rope is taken and laid again as a kink of the other handedness (its end on
+    top), a state on no plan from the overhand: the runner sees it, re-plans from it and still
+    ravels the rope."""
+    kink = resolve_state("1l+ 1u+")
     params = WorldParams()
     moved = []
 
@@ -180,11 +181,6 @@ def test_ravel_executes_the_planned_operation(start: str, op: str) -> None:
     assert report["true_final"] == "E_l-E_r" and report["success"], report
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="AO_III is not yet executed reliably: the side carried by one point drags a bend across "
-    "the third crossing and the rope gains a crossing (docs/runner.md, session 13)",
-)
 def test_a_strand_slid_across_a_crossing() -> None:
     """AO_III(1,2,3): the side of a triangle carried across its third crossing; the true state
     after it is the planner's successor (the crossings reordered, none removed)."""
