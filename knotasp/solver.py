@@ -15,6 +15,7 @@ state (``relink(O,S,A,B)``), every other passage keeping its successor.
 
 from __future__ import annotations
 
+import signal
 from collections.abc import Callable, Iterable, Sequence
 from contextlib import suppress
 from dataclasses import dataclass, replace
@@ -26,6 +27,15 @@ import clingo
 from knotasp.grasps import Grasp, rank
 from knotasp.notation import Passage, State
 from knotasp.operations import ENCODINGS, Step, declared_operations, operations
+
+
+def solved(result: clingo.SolveResult) -> clingo.SolveResult:
+    """``result``, after stopping the program if a Ctrl-C came during the solve: clingo takes it as
+    an interrupt of the search and returns, so it is raised again for Python's own handler."""
+    if result.interrupted:
+        signal.raise_signal(signal.SIGINT)
+    return result
+
 
 TRANSITION = ("state.lp", "faces.lp", "grasps.lp", "transition.lp")
 Codes = tuple[int, ...]  # a state's passages as node codes, from E_l to E_r (ends left out)
@@ -176,6 +186,7 @@ class Transitions:
                         key = (args[1].number, str(args[0]))
                         terms = found.setdefault(key, {"grasp": [], "co_grasp": [], "lay": []})
                         terms[atom.name].append(atom)
+            solved(handle.get())
         self.atoms += int(ctl.statistics["problem"]["lp"]["atoms"])
         self.expanded += len(batch)
         out = []
@@ -226,7 +237,7 @@ def transition_program_size(state: State, setting: Setting) -> tuple[int, int]:
     ctl = clingo.Control(["--warn=none"])
     ctl.add("base", [], Transitions(setting, signs_of(state)).program + _path_facts(0, codes(state)))
     ctl.ground([("base", [])])
-    ctl.solve()
+    solved(ctl.solve())
     lp = ctl.statistics["problem"]["lp"]
     return int(lp["atoms"]), int(lp["rules"])
 
@@ -298,7 +309,7 @@ def count_plans(edges: Sequence[Edge], start: State, goals: set[State], horizon:
         ctl.ground([("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])])
         ctl.assign_external(clingo.Function("query", [clingo.Number(t - 1)]), False)
         ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
-        ctl.solve()
+        solved(ctl.solve())
         total += int(ctl.statistics["summary"]["models"]["enumerated"])
     return total
 
@@ -334,6 +345,7 @@ def plans(
                     found = [plan]
                 else:
                     found.append(plan)
+            solved(handle.get())
         if progress:
             progress(t, len(found))
         if best and found:

@@ -21,6 +21,11 @@ class CrossEnd(Technique):
     m = -sign * outward * perp(t): cross(upper, lower) of the arc-order tangents is the sign.
     A move that leaves the state unchanged is made again from the new view, a centimetre further."""
 
+    def candidates(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
+        """The own move alone: rolled-out variants of it made the tie worse (docs/runner.md,
+        session 15), so a tie's CO steps are not chosen by foresight."""
+        return [self.next_move(step, state, obs, attempt)]
+
     def next_move(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> Move:
         dividing = self.context.dividing
         if dividing is None:
