@@ -23,7 +23,10 @@ def test_ctrl_c_during_simulate_keeps_report_and_video(tmp_path) -> None:
     video = tmp_path / "ravel.gif"
     pipe = subprocess.PIPE
     command = [*SIMULATE, "--video", str(video)]
-    run = subprocess.Popen(command, cwd=tmp_path, env=ENV, stdout=pipe, stderr=pipe, text=True)
+    # As from a shell: Ctrl-C at its default, whatever the test process has done with it (a
+    # process that finds SIGINT ignored takes itself for a trial worker and leaves it to its parent).
+    default = lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)  # noqa: E731
+    run = subprocess.Popen(command, cwd=tmp_path, env=ENV, stdout=pipe, stderr=pipe, text=True, preexec_fn=default)
     seen = []
     for line in run.stderr:  # progress: wait until the run is inside its first step
         seen.append(line)
