@@ -41,6 +41,12 @@ def self_crossings(points: np.ndarray) -> list[tuple[float, float, float]]:
     return [(i[k] + s[k], j[k] + t[k], float(denom[k])) for k in hit]
 
 
+def turned(v: np.ndarray, angle: float) -> np.ndarray:
+    """Plane vectors ``v`` (one, or rows of them) turned by ``angle`` rad anticlockwise."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.asarray(v) @ np.array([[c, s], [-s, c]])
+
+
 def perpendicular(v: np.ndarray) -> np.ndarray:
     """``v`` turned a quarter turn anticlockwise."""
     return np.array([-v[1], v[0]])

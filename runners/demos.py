@@ -28,6 +28,7 @@ from knotasp.sim.world import WorldParams
 
 from knotasp.drawing import Drawing, curve_matches, draw_curve
 from knotasp.notation import State, parse_state
+from knotasp.polyline import turned
 from knotasp.solver import Setting
 
 STRAIGHT = parse_state("E_l-E_r")
@@ -55,9 +56,8 @@ def placed(drawing: Drawing, seed: int, start: StartVariation, params: WorldPara
     half = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2) - start.margin
     for scale in 0.5 ** np.arange(6):
         bent = noisy(drawing, seed, scale * start.bend)
-        c, s = np.cos(scale * angle), np.sin(scale * angle)
         centre = bent.points.mean(axis=0)
-        points = (bent.points - centre) @ np.array([[c, s], [-s, c]]) + centre + scale * move
+        points = turned(bent.points - centre, scale * angle) + centre + scale * move
         if np.abs(points).max() <= half:
             return replace(bent, points=points)
     return drawing

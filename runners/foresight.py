@@ -49,7 +49,7 @@ class Foresight:
             return moves[0]
         self.model.lay(obs)
         here = obs.state.relabelled()
-        now = self.steps_left(here)
+        now = self.left(here)
         rollouts = [self.model.roll_out(move, obs) for move in moves]
         self.rolled += len(rollouts)
         lefts = [self.left(r.state) for r in rollouts]

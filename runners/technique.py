@@ -13,6 +13,7 @@ from knotasp.sim.world import Camera
 from knotasp.grasps import Grasp, Node, default_grasp
 from knotasp.notation import State
 from knotasp.operations import Step
+from knotasp.polyline import turned
 
 
 @dataclass(frozen=True)
@@ -87,12 +88,6 @@ class Technique:
         """Arc of the crossing the step's end is taken out of, if it moves an end through one
         (on an unclear view the runner then pushes that end off the strand it may lie against)."""
         return None
-
-
-def turned(v: np.ndarray, angle: float) -> np.ndarray:
-    """The plane vector ``v`` turned by ``angle`` rad anticlockwise."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
 def variants(move: Move, p: RunnerParams) -> list[Move]:
