@@ -43,7 +43,7 @@ class Foresight:
     def choose(self, moves: list[Move], obs: Observation, follow: Follow) -> Move:
         """The first of ``moves`` (the technique's order) predicted to get nearest the goal, in
         one move or, where the move leaves another state as far from it, in that move and the
-        one ``follow`` makes next; if none gets nearer, the first not predicted to get farther."""
+        one ``follow`` makes next; if none gets nearer, the first (the technique's own)."""
         self.prediction = None
         if len(moves) == 1 or obs.state is None:
             return moves[0]
@@ -68,11 +68,11 @@ class Foresight:
         self.say("foresight: " + ", ".join(f"{n} x {s}" for s, n in seen.most_common()))
         best = min(range(len(moves)), key=lambda k: worth[k])
         if worth[best][0] >= now:
-            # Nothing gains: the first move, in the technique's order, not predicted to lose (the
-            # technique's own move unless it is predicted to lose); the increments go on.
-            safe = next((k for k in range(len(moves)) if lefts[k] <= now), 0)
-            self.say(f"foresight: no move gets nearer the goal in the model; move {safe + 1} of {len(moves)}")
-            return moves[safe]
+            # Nothing gains: the technique's own move.  A predicted loss is not trusted enough to
+            # veto it: the model's rope is nominal, and a lifted move's ending is the part it gets
+            # wrong most (docs/runner.md, Foresight).
+            self.say("foresight: no move gets nearer the goal in the model; the technique's own move")
+            return moves[0]
         self.prediction = rollouts[best].state
         self.chosen += 1
         ahead = " and the next move" if worth[best][1] == 2 else ""
