@@ -25,7 +25,6 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 from knotasp.runners.demos import STRAIGHT, placed  # noqa: E402
 from knotasp.runners.execute import Runner  # noqa: E402
-from knotasp.runners.model import ModelRope  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
 from knotasp.runners.technique import Attempt  # noqa: E402
@@ -57,7 +56,7 @@ def probe(state: State, seed: int) -> list[dict]:
     obs = runner.clear_look("start")
     step = plan.steps[0]
     moves = technique_for(step.op, runner.context).candidates(step, plan.states[0], obs, Attempt(0))
-    model = ModelRope(world.params, PARAMS, world.camera)
+    model = runner.foresight.model  # the runner's own model rope (PARAMS roll out)
     model.lay(obs)
     saved = np.empty(mujoco.mj_stateSize(world.model, STATE))
     mujoco.mj_getState(world.model, world.data, saved, STATE)
