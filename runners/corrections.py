@@ -27,6 +27,23 @@ def turn_over(obs: Observation, at: float, pivot: np.ndarray, axis: np.ndarray, 
     return Move(at, [shift], lift=p.turn_over_lift)
 
 
+def crossing_angle(obs: Observation, s: float, other: float, reach: float) -> float:
+    """Angle (degrees, 0 to 90) at which the rope at arcs ``s`` and ``other`` of one crossing meet."""
+    return float(np.degrees(np.arccos(min(1.0, abs(obs.tangent(s, reach) @ obs.tangent(other, reach))))))
+
+
+def square_up(obs: Observation, s: float, other: float, outward: float, p: RunnerParams) -> Move:
+    """The end's piece just past the crossing at arc ``s`` laid square across the other strand
+    again (its passage at arc ``other``): held ``near`` m towards the end and moved
+    ``square_share`` times the way that would put it square.  A down-end pulled through a
+    crossing drags the other strand round into line with itself, and strands that touch along a
+    line hold each other (docs/runner.md, UO_IV)."""
+    at = s + outward * p.near
+    across = obs.tangent(other, p.square_reach)
+    shift = p.square_share * ((obs.point(s) - obs.point(at)) @ across) * across
+    return Move(at, [shift], lift=p.push_lift)
+
+
 def free_end(hand: Manipulator, end: str, crossing: float, clear: Observation, now: Observation,
              pulled: float) -> int:  # fmt: skip
     """Push the end being taken out of the crossing at arc ``crossing`` (of the ``clear`` view)

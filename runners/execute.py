@@ -192,8 +192,9 @@ class Runner:
         put: tuple[np.ndarray, np.ndarray] | None = None  # where and which way a whole move left the end
         left: list[float] = []  # what the technique has left to do (Technique.remaining), per clear view
 
-        def shortening() -> bool:  # what is left got shorter in the last two clear views
-            return len(left) >= 3 and left[-3] - left[-1] > p.shortening
+        def shortening() -> bool:  # what is left got shorter over the last few clear views
+            n = p.shortening_views
+            return len(left) > n and left[-1 - n] - left[-1] > p.shortening
 
         # A long end may slide out slowly but surely: the bound is stretched for it.
         while carried < p.bound or (shortening() and carried < p.bound_stretch * p.bound):

@@ -18,8 +18,9 @@ class RunnerParams:
     max_unclear: int = 12  # corrective moves on unclear views in one step (a long pull may need many)
     max_relooks: int = 2  # extra looks at a state no plan leaves (it may be a misreading)
     bound: float = 0.5  # m pulled in one step before giving up (the longest end is about this)
-    bound_stretch: float = 2.0  # the bound is stretched to this many times while the end still shortens
-    shortening: float = 0.01  # m the end must shorten over the last two clear views to count as shortening
+    bound_stretch: float = 3.0  # the bound is stretched to this many times while the end still shortens
+    shortening: float = 0.02  # m the end must shorten by over the last ``shortening_views`` clear views
+    shortening_views: int = 8  # clear views over which it is measured (squaring a crossing up shortens nothing)
 
     # --- looking -------------------------------------------------------------------------------
     settle: float = 0.5  # s the rope settles before the first look
@@ -37,7 +38,9 @@ class RunnerParams:
     increment: float = 0.02  # m per increment: small enough not to overshoot the next state
     near: float = 0.03  # m from a crossing at which the rope is held: the 2.4 cm pads must miss the other strand
     pulls: int = 12  # increments of pulling a down-end before lifting the end instead
-    loop_share: float = 0.85  # a kink's end is pulled out in one go if that pull is this share of its loop or less
+    square_angle: float = 50.0  # degrees: a pulled down-end whose crossing is shallower is squared up first
+    square_share: float = 1.5  # times the shift that would lay the end's piece square across the other strand
+    square_reach: float = 0.03  # m either side over which the crossing's strands' directions are taken
     up_end_lift: float = 0.04  # m an up-end is lifted while carried back over its crossing
     turn_over_lift: float = 0.1  # m a loop is lifted while it is turned over
 

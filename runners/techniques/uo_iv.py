@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from knotasp.runners.corrections import turn_over
+from knotasp.runners.corrections import crossing_angle, square_up
 from knotasp.runners.observe import Observation
-from knotasp.runners.technique import Attempt, Move, Technique, front_grasp, variants
+from knotasp.runners.technique import Attempt, Move, Technique, front_grasp, passage_index, variants
 
 from knotasp.notation import State
 from knotasp.operations import Step
@@ -20,7 +20,8 @@ class UncrossEnd(Technique):
     """Up-end (the terminal segment on top): the planner's ALONG grasp, the end carried back over
     the crossing in one move.  Down-end: held just behind the crossing and pulled back along its
     axis in increments (not the planner's grasp: carried ACROSS, the upper strand drags the whole
-    knot); a kink's end pulled out in one go or its loop turned over, chosen by the loop's length."""
+    knot), the crossing squared up again whenever the pulls have closed it; a kink's end the same
+    way, in increments alone."""
 
     def remaining(self, step: Step, state: State, obs: Observation) -> float:
         """Length (m) of the observed rope from the crossing to the step's end."""
@@ -34,11 +35,11 @@ class UncrossEnd(Technique):
         return self._moves(step, state, obs, attempt)[0]
 
     def candidates(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
-        """At a step's first move, at every whole carry and where a kink's pulls have stalled: the
-        usual move, the others of ``_moves`` and the variants of every move longer than an
+        """At a step's first move, at every whole carry and where a down-end's pulls have stalled:
+        the usual move, the others of ``_moves`` and the variants of every move longer than an
         increment (turning or stretching a 2 cm pull decides nothing)."""
         moves = self._moves(step, state, obs, attempt)
-        if len(moves) == 1 and attempt.done and not moves[0].whole:
+        if len(moves) == 1 and not moves[0].whole:  # a pull or a squaring-up: nothing to choose
             return moves
         if moves[0].whole and moves[-1].length <= self.params.increment:
             # A stalled down-end is pulled on unless the lifted carry is predicted to gain: the
@@ -50,8 +51,7 @@ class UncrossEnd(Technique):
 
     def _moves(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
         """The usual next move first.  At a down-end's first move, also the end drawn out in one
-        pull; where its pulls stall, the lifted carry and a pull more; at a kink's first move or
-        stall, both kink moves."""
+        pull; where its pulls stall, the lifted carry and a pull more (not at a kink)."""
         front_grasp(step)  # the planner's grasp must be one the hand above can take
         p, done = self.params, attempt.done
         right = step.end == "right"
@@ -71,17 +71,14 @@ class UncrossEnd(Technique):
         behind = obs.symbol_arc(previous)
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         increment = Move(hold, [-outward * p.increment * obs.tangent(hold, p.tangent_reach)], lift=0.0)
-        if done >= p.pulls and not loop and not attempt.shortening:
+        other = obs.symbol_arc(passage_index(state, step.crossings[0], "u"))
+        shallow = crossing_angle(obs, s0, other, p.square_reach) < p.square_angle
+        if done and shallow and abs(tip - s0) > 2 * p.near:
+            increment = square_up(obs, s0, other, outward, p)  # the pulls closed the crossing: opened first
+        if loop:
+            return [increment]  # a kink: pulled through in increments alone (docs/runner.md, UO_IV)
+        if done >= p.pulls and not attempt.shortening:
             return [carry, increment]  # the pulls stalled: the end lifted out instead, or pulled on
-        stalled = done >= p.pulls and done % p.pulls == 0 and not attempt.shortening
-        pull = abs(tip - s0) + p.near
         # The end drawn out in one pull from behind, along its line at the crossing.
-        drawn = Move(hold, [-outward * pull * obs.tangent(s0, p.tangent_reach)], lift=0.0)
-        if loop and (done == 0 or stalled):
-            self.context.say(f"a kink: the end needs a pull of {pull:.2f} m, its loop is {abs(s0 - behind):.2f} m")
-            # A long loop takes up what the hand pushes: drawn first.  A short loop would be
-            # pushed round: it is turned over across the end's line first.
-            over = turn_over(obs, 0.5 * (behind + s0), obs.point(s0), outward * obs.tangent(s0, p.tangent_reach), p)
-            long_loop = done == 0 and pull <= p.loop_share * abs(s0 - behind)
-            return [drawn, over] if long_loop else [over, drawn]
+        drawn = Move(hold, [-outward * (abs(tip - s0) + p.near) * obs.tangent(s0, p.tangent_reach)], lift=0.0)
         return [increment, drawn] if done == 0 else [increment]
