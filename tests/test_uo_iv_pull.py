@@ -1,0 +1,70 @@
+"""The down-end pull of UO_IV on a drawn view: its crossing squared up once the pulls have closed it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("cv2")
+
+from knotasp.runners.corrections import crossing_angle, square_up  # noqa: E402
+from knotasp.runners.observe import Observation  # noqa: E402
+from knotasp.runners.params import PARAMS  # noqa: E402
+from knotasp.runners.technique import Attempt, Context  # noqa: E402
+from knotasp.runners.techniques.uo_iv import UncrossEnd  # noqa: E402
+
+from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.planner import Problem, solve  # noqa: E402
+from knotasp.solver import Setting  # noqa: E402
+
+KINK = resolve_state("1u- 1l-")
+SHALLOW = np.radians(30.0)  # the loop comes back into the crossing 30 degrees off the upper strand
+
+
+def kink_view(angle: float) -> Observation:
+    """A kink seen from above: E_l along +x to the crossing at the origin, a loop above it, and the
+    end leaving the crossing ``angle`` rad below the upper strand's line, 0.3 m long."""
+    d = np.array([np.cos(angle), -np.sin(angle)])
+    loop = [(0.1, 0.0), (0.14, 0.06), (0.05, 0.1), tuple(-0.06 * d + [0.0, 0.0])]
+    line = np.array([(-0.1, 0.0), (0.0, 0.0), *loop, (0.0, 0.0), tuple(0.3 * d)])
+    lengths = np.linalg.norm(np.diff(line, axis=0), axis=1)
+    arcs = np.concatenate([[0.0], np.cumsum(lengths)])
+    return Observation(KINK, (), line, (float(arcs[1]), float(arcs[-2])), np.zeros(len(line)))
+
+
+def kink_step():
+    result = solve(Problem(KINK, resolve_state("E_l-E_r"), Setting(("UO_IV",), fixed=("left",), one_hand=True)))
+    return result.plans[0].steps[0]
+
+
+def test_the_crossing_angle_is_read_from_the_view() -> None:
+    obs = kink_view(SHALLOW)
+    angle = crossing_angle(obs, obs.passage_arcs[1], obs.passage_arcs[0], PARAMS.square_reach)
+    assert angle == pytest.approx(30, abs=1)
+
+
+def test_squaring_up_moves_the_ends_piece_past_square_across_the_other_strand() -> None:
+    obs = kink_view(SHALLOW)
+    s0, other = obs.passage_arcs[1], obs.passage_arcs[0]
+    move = square_up(obs, s0, other, 1.0, PARAMS)
+    crossing, held = obs.point(s0), obs.point(move.at)
+    assert move.at == pytest.approx(s0 + PARAMS.near)
+    along = np.array([1.0, 0.0])  # the upper strand's direction
+    assert abs(move.path[0] @ np.array([0.0, 1.0])) < 1e-9  # moved along the other strand only
+    before, after = (held - crossing) @ along, (held + move.path[0] - crossing) @ along
+    assert after == pytest.approx((1 - PARAMS.square_share) * before)  # past square, by half as much
+
+
+@pytest.mark.parametrize(("angle", "done", "squared"), [(30, 0, False), (30, 3, True), (80, 3, False)])
+def test_a_kink_is_pulled_or_squared_up_and_nothing_else(angle: float, done: int, squared: bool) -> None:
+    """A kink has one move at a time (nothing for foresight to choose): the 2 cm pull from behind
+    the crossing, or, once pulls have made the crossing shallow, the squaring-up."""
+    obs = kink_view(np.radians(angle))
+    technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
+    moves = technique.candidates(kink_step(), KINK, obs, Attempt(done))
+    assert len(moves) == 1
+    (move,) = moves
+    if squared:
+        assert move.at > obs.passage_arcs[1]  # held on the end's piece, past the crossing
+    else:
+        assert move.at < obs.passage_arcs[1] and move.length == pytest.approx(PARAMS.increment)
