@@ -187,7 +187,7 @@ class Runner:
         p = self.params
         technique = technique_for(step.op, self.context)
         predicted = expected.relabelled() if expected is not None else None
-        carried, pulled, unclear = 0.0, 0.0, 0
+        carried, pulled, unclear, stuck = 0.0, 0.0, 0, 0
         clear = obs
         put: tuple[np.ndarray, np.ndarray] | None = None  # where and which way a whole move left the end
         left: list[float] = []  # what the technique has left to do (Technique.remaining), per clear view
@@ -202,7 +202,8 @@ class Runner:
             if corrected is not None:
                 record.retries += corrected
             else:
-                move = self.next_move(technique, step, state, clear, Attempt(record.increments, shortening()))
+                attempt = Attempt(record.increments, shortening(), stale=unclear > 0)
+                move = self.next_move(technique, step, state, clear, attempt)
                 if self.foresight is not None and self.foresight.prediction is not None:
                     # What the model predicts is a state the view may well show: one more for the eye.
                     self.expect(*(x for x in (record.before, expected, self.foresight.prediction) if x is not None))
@@ -220,18 +221,29 @@ class Runner:
                 # clear view still says where to hold it.  A reading that needed a touching end
                 # freed decides a change only if it is the plan's prediction, never the goal.
                 unclear += 1
-                if unclear > p.max_unclear:
+                stuck += not self.unsure_away(step, state, technique, clear, obs)
+                if stuck > p.max_unclear or unclear > p.max_unclear_away:
                     raise StepFailed(f"{step}: the eye stayed unsure: {'; '.join(obs.ambiguous)}")
                 if obs.state == record.before:  # the same state: its geometry is the newer
                     clear, pulled = obs, 0.0
                 continue
-            clear, unclear, pulled = obs, 0, 0.0
+            clear, unclear, stuck, pulled = obs, 0, 0, 0.0
             if obs.state != record.before:
                 record.after = obs.state
                 return record, obs
             if (rest := technique.remaining(step, state, obs)) is not None:
                 left.append(rest)
         raise StepFailed(f"{step}: no change of state after {carried:.2f} m")
+
+    def unsure_away(self, step: Step, state: State, technique: Technique, clear: Observation, now: Observation) -> bool:
+        """Whether the eye is unsure only of rope away from the crossing the step works at (a long
+        end pulled through lies beside other rope further on): the move still acts where the last
+        clear view showed, so such views count against the larger ``max_unclear_away``, not
+        against ``max_unclear``."""
+        crossing, spot = technique.end_crossing(step, state, clear), now.unsure_at()
+        if crossing is None or spot is None:
+            return False
+        return bool(np.linalg.norm(spot - clear.point(crossing)) > self.params.unsure_away)
 
     def next_move(self, technique: Technique, step: Step, state: State, clear: Observation, attempt: Attempt) -> Move:
         """The technique's move, or with foresight the best of its candidates in the model rope."""

@@ -16,6 +16,8 @@ class RunnerParams:
     max_steps: int = 12  # steps (planned or re-planned) in one run
     max_retries: int = 4  # grasps tried per move; looks at an unclear rope before a run gives up
     max_unclear: int = 12  # corrective moves on unclear views in one step (a long pull may need many)
+    unsure_away: float = 0.05  # m from the step's crossing beyond which an unclear view does not count in them
+    max_unclear_away: int = 36  # unclear views in a row in one step, if the eye is unsure only of rope that far
     max_relooks: int = 2  # extra looks at a state no plan leaves (it may be a misreading)
     bound: float = 0.5  # m pulled in one step before giving up (the longest end is about this)
     bound_stretch: float = 3.0  # the bound is stretched to this many times while the end still shortens

@@ -44,6 +44,7 @@ class Attempt:
 
     done: int  # increments made in this step
     shortening: bool = False  # what is left (Technique.remaining) got shorter over the last clear views
+    stale: bool = False  # the view is the last clear one, and the hand has moved the rope since
 
 
 @dataclass(frozen=True)

@@ -55,13 +55,16 @@ def test_squaring_up_moves_the_ends_piece_past_square_across_the_other_strand() 
     assert after == pytest.approx((1 - PARAMS.square_share) * before)  # past square, by half as much
 
 
-@pytest.mark.parametrize(("angle", "done", "squared"), [(30, 0, False), (30, 3, True), (80, 3, False)])
-def test_a_kink_is_pulled_or_squared_up_and_nothing_else(angle: float, done: int, squared: bool) -> None:
+@pytest.mark.parametrize(
+    ("angle", "done", "stale", "squared"),
+    [(30, 0, False, False), (30, 3, False, True), (80, 3, False, False), (30, 3, True, False)],
+)
+def test_a_kink_is_pulled_or_squared_up_and_nothing_else(angle: float, done: int, stale: bool, squared: bool) -> None:
     """A kink has one move at a time (nothing for foresight to choose): the 2 cm pull from behind
-    the crossing, or, once pulls have made the crossing shallow, the squaring-up."""
+    the crossing, or, once pulls have made the crossing shallow and the view is fresh, the squaring-up."""
     obs = kink_view(np.radians(angle))
     technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
-    moves = technique.candidates(kink_step(), KINK, obs, Attempt(done))
+    moves = technique.candidates(kink_step(), KINK, obs, Attempt(done, stale=stale))
     assert len(moves) == 1
     (move,) = moves
     if squared:

@@ -73,7 +73,7 @@ class UncrossEnd(Technique):
         increment = Move(hold, [-outward * p.increment * obs.tangent(hold, p.tangent_reach)], lift=0.0)
         other = obs.symbol_arc(passage_index(state, step.crossings[0], "u"))
         shallow = crossing_angle(obs, s0, other, p.square_reach) < p.square_angle
-        if done and shallow and abs(tip - s0) > 2 * p.near:
+        if done and shallow and not attempt.stale and abs(tip - s0) > 2 * p.near:
             increment = square_up(obs, s0, other, outward, p)  # the pulls closed the crossing: opened first
         if loop:
             return [increment]  # a kink: pulled through in increments alone (docs/runner.md, UO_IV)
