@@ -1,0 +1,127 @@
+"""The rope of a trial saved where a ravel first meets a state, and the runner's run from there.
+
+    MUJOCO_GL=egl python benchmarks/saved_states.py capture --state "1u- 1l-" --seeds 0,4 --dir /tmp/kinks
+    MUJOCO_GL=egl python benchmarks/saved_states.py replay --state "1u- 1l-" --seeds 0,4 --dir /tmp/kinks
+
+``capture`` runs the ravel of ``--knot`` on each seed's trial rope and start (``knotasp trials``)
+until its first step planned from ``--state`` (compared relabelled), and saves the simulator's
+whole state there (``mj_getState``) as ``DIR/SEED.npy``.  ``replay`` sets that state in a fresh
+world of the same seed and lets the runner of today's code go from ``--state`` to the straight
+rope, so that one hard step can be tried on the ropes trials really reach, many times, without
+the steps before it.  Each line gives the true final state, the steps' increments and retries,
+and the wall time; a seed whose ravel never meets the state is reported and skipped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+from knotasp.runners.demos import STRAIGHT, placed  # noqa: E402
+from knotasp.runners.execute import Runner, right_end_first  # noqa: E402
+from knotasp.runners.rig import ArmWorld  # noqa: E402
+from knotasp.runners.trials import TRIAL_START, trial_params  # noqa: E402
+from knotasp.sim.truth import true_state  # noqa: E402
+
+from knotasp.drawing import draw_curve  # noqa: E402
+from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.notation import State  # noqa: E402
+from knotasp.planner import Problem, solve  # noqa: E402
+from knotasp.solver import Setting  # noqa: E402
+
+RAVEL = Setting(("UO_IV",), fixed=("left",), one_hand=True)
+SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+class Reached(Exception):
+    """The ravel is about to execute a step planned from the state looked for."""
+
+
+def trial_world(knot: State, seed: int) -> ArmWorld:
+    params = trial_params(seed)
+    world = ArmWorld(params)
+    drawing = draw_curve(knot, length=params.length, radius=params.radius)
+    world.lay(placed(drawing, seed, TRIAL_START, params), settle=1.0)  # as runners.demos.simulate lays it
+    return world
+
+
+def capture(knot: State, state: State, seed: int, path: Path) -> str:
+    world = trial_world(knot, seed)
+    runner = Runner(world, RAVEL, STRAIGHT, "shape")
+    original = runner.execute_step
+
+    def execute_step(step, planned, obs, caption, expected=None):
+        if planned.relabelled() == state.relabelled():
+            saved = np.empty(mujoco.mj_stateSize(world.model, SPEC))
+            mujoco.mj_getState(world.model, world.data, saved, SPEC)
+            np.save(path, saved)
+            raise Reached
+        return original(step, planned, obs, caption, expected)
+
+    runner.execute_step = execute_step
+    plan = right_end_first(solve(Problem(knot, STRAIGHT, RAVEL, identity="shape")).plans)
+    try:
+        result = runner.run(plan)
+    except Reached:
+        return f"saved at {state.ascii()} (true {true_state(world.vertices()).ascii()})"
+    finally:
+        world.close()
+    return f"never met {state.ascii()}: {result.message}"
+
+
+def replay(knot: State, state: State, seed: int, path: Path) -> dict:
+    world = trial_world(knot, seed)
+    mujoco.mj_setState(world.model, world.data, np.load(path), SPEC)
+    mujoco.mj_forward(world.model, world.data)
+    runner = Runner(world, RAVEL, STRAIGHT, "shape")
+    start = time.perf_counter()
+    result = runner.run(runner.plan_from(state))
+    row = {
+        "seed": seed,
+        "success": result.success,
+        "true": true_state(world.vertices()).ascii(),
+        "message": result.message,
+        "steps": [(r.step.op, r.increments, r.retries) for r in result.steps],
+        "wall_s": round(time.perf_counter() - start, 1),
+    }
+    world.close()
+    return row
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("mode", choices=("capture", "replay"))
+    parser.add_argument("--knot", default="overhand")
+    parser.add_argument("--state", default="1u- 1l-")
+    parser.add_argument("--seeds", default="0")
+    parser.add_argument("--dir", default="saved_states")
+    parser.add_argument("--json", action="store_true", help="one JSON object per seed")
+    args = parser.parse_args()
+    knot, state, folder = resolve_state(args.knot), resolve_state(args.state), Path(args.dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    done, replayed = 0, 0
+    for seed in (int(s) for s in args.seeds.split(",")):
+        path = folder / f"{seed}.npy"
+        if args.mode == "capture":
+            print(f"seed {seed}: {capture(knot, state, seed, path)}", flush=True)
+            continue
+        if not path.exists():
+            print(f"seed {seed}: no saved state in {path}", flush=True)
+            continue
+        row = replay(knot, state, seed, path)
+        replayed += 1
+        done += row["success"] and row["true"] == STRAIGHT.ascii()
+        print(json.dumps(row) if args.json else f"seed {seed}: {row}", flush=True)
+    if args.mode == "replay":
+        print(f"{done} of {replayed} replayed seeds reached the straight rope (true state)")
+
+
+if __name__ == "__main__":
+    main()
