@@ -27,11 +27,6 @@ def turn_over(obs: Observation, at: float, pivot: np.ndarray, axis: np.ndarray, 
     return Move(at, [shift], lift=p.turn_over_lift)
 
 
-def crossing_angle(obs: Observation, s: float, other: float, reach: float) -> float:
-    """Angle (degrees, 0 to 90) at which the rope at arcs ``s`` and ``other`` of one crossing meet."""
-    return float(np.degrees(np.arccos(min(1.0, abs(obs.tangent(s, reach) @ obs.tangent(other, reach))))))
-
-
 def square_up(obs: Observation, s: float, other: float, outward: float, p: RunnerParams) -> Move:
     """The end's piece just past the crossing at arc ``s`` laid square across the other strand
     again (its passage at arc ``other``): held ``near`` m towards the end and moved

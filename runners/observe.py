@@ -80,6 +80,11 @@ class Observation:
         """Unit tangent (towards E_r) at arc ``s`` over ``reach`` m either side (see Polyline.tangent)."""
         return self.rope.tangent(s, reach)
 
+    def crossing_angle(self, s: float, other: float, reach: float) -> float:
+        """Angle (degrees, 0 to 90) at which the rope at arcs ``s`` and ``other`` of one crossing
+        meet, each direction taken over ``reach`` m either side."""
+        return float(np.degrees(np.arccos(min(1.0, abs(self.tangent(s, reach) @ self.tangent(other, reach))))))
+
 
 def _untouch(graph: eye.SkeletonGraph, view: eye.View) -> eye.SkeletonGraph:
     """Free the rope ends that touch another strand (:func:`eye.free_touching_ends`), as many

@@ -7,7 +7,7 @@ import pytest
 
 pytest.importorskip("cv2")
 
-from knotasp.runners.corrections import crossing_angle, square_up  # noqa: E402
+from knotasp.runners.corrections import square_up  # noqa: E402
 from knotasp.runners.observe import Observation  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.technique import Attempt, Context  # noqa: E402
@@ -39,7 +39,7 @@ def kink_step():
 
 def test_the_crossing_angle_is_read_from_the_view() -> None:
     obs = kink_view(SHALLOW)
-    angle = crossing_angle(obs, obs.passage_arcs[1], obs.passage_arcs[0], PARAMS.square_reach)
+    angle = obs.crossing_angle(obs.passage_arcs[1], obs.passage_arcs[0], PARAMS.square_reach)
     assert angle == pytest.approx(30, abs=1)
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from knotasp.runners.corrections import crossing_angle, square_up
+from knotasp.runners.corrections import square_up
 from knotasp.runners.observe import Observation
 from knotasp.runners.technique import Attempt, Move, Technique, front_grasp, passage_index, variants
 
@@ -41,7 +41,7 @@ class UncrossEnd(Technique):
         moves = self._moves(step, state, obs, attempt)
         if len(moves) == 1 and not moves[0].whole:  # a pull or a squaring-up: nothing to choose
             return moves
-        if moves[0].whole and moves[-1].length <= self.params.increment:
+        if moves[0].whole and not moves[-1].whole:
             # A stalled down-end is pulled on unless the lifted carry is predicted to gain: the
             # model has called a carry harmless that tangled the end in the world (seeds 11, 17).
             moves = [moves[-1], *moves[:-1]]
@@ -72,7 +72,7 @@ class UncrossEnd(Technique):
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         increment = Move(hold, [-outward * p.increment * obs.tangent(hold, p.tangent_reach)], lift=0.0)
         other = obs.symbol_arc(passage_index(state, step.crossings[0], "u"))
-        shallow = crossing_angle(obs, s0, other, p.square_reach) < p.square_angle
+        shallow = obs.crossing_angle(s0, other, p.square_reach) < p.square_angle
         if done and shallow and not attempt.stale and abs(tip - s0) > 2 * p.near:
             increment = square_up(obs, s0, other, outward, p)  # the pulls closed the crossing: opened first
         if loop:
