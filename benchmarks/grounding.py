@@ -5,8 +5,10 @@ The first STATES states of the graph of ``random_state(N, SEED)`` with all
 four operations, in breadth-first order (found by the plain-Python search of
 ``planner.py``, so that no other clingo call is counted), are grounded and
 solved in batches of ``BATCH_STATES``, as ``explore`` does; printed: ground
-atoms a state and CPU milliseconds a state. CPU time on a shared machine varies by 20 % and more
-between runs; for a figure that does not, count instructions:
+atoms a state and CPU milliseconds a state, next to two floors measured on the
+same states: the plain search's successors, and clingo reading the same facts
+with no rule at all (what any encoding that reads the states from facts pays).
+CPU time on a shared machine varies by 20 % and more between runs; for a figure that does not, count instructions:
 
     valgrind --tool=callgrind --callgrind-out-file=/dev/null --collect-atstart=no \\
         --toggle-collect=clingo_control_add --toggle-collect=clingo_control_ground \\
@@ -45,11 +47,8 @@ def first_states(state: State, count: int) -> list[tuple[int, ...]]:
     return [tuple(2 * label + (part == "l") for label, part in word) for word in order[:count]]
 
 
-def main() -> None:
-    n, seed, count = (int(a) for a in sys.argv[1:4]) if len(sys.argv) > 3 else (12, 1, 1000)
-    state = random_state(n, seed)
-    batch_states = first_states(state, count)
-    program = Transitions(Setting(ALL_OPS), signs_of(state)).program
+def grounded(program: str, batch_states: list[tuple[int, ...]]) -> tuple[float, float]:
+    """Ground atoms a state and CPU ms a state of ``program`` over the states, batch by batch."""
     atoms, started = 0, time.process_time()
     for first in range(0, len(batch_states), BATCH_STATES):
         batch = batch_states[first : first + BATCH_STATES]
@@ -60,10 +59,29 @@ def main() -> None:
             for model in handle:
                 model.symbols(shown=True)
         atoms += int(ctl.statistics["problem"]["lp"]["atoms"])
-    seconds = time.process_time() - started
     k = len(batch_states)
-    print(f"{k} states of random_state({n}, {seed}): {atoms / k:.0f} ground atoms a state, ", end="")
-    print(f"{seconds / k * 1000:.3f} ms CPU a state")
+    return atoms / k, (time.process_time() - started) / k * 1000
+
+
+def plain_ms(state: State, batch_states: list[tuple[int, ...]]) -> float:
+    """CPU ms a state of the plain search's successors of the same states."""
+    signs = {p.label: p.sign for p in state.passages}
+    words = [tuple((code // 2, "l" if code % 2 else "u") for code in s) for s in batch_states]
+    started = time.process_time()
+    for word in words:
+        plain_successors(word, signs, ALL_OPS)
+    return (time.process_time() - started) / len(words) * 1000
+
+
+def main() -> None:
+    n, seed, count = (int(a) for a in sys.argv[1:4]) if len(sys.argv) > 3 else (12, 1, 1000)
+    state = random_state(n, seed)
+    batch_states = first_states(state, count)
+    atoms, ms = grounded(Transitions(Setting(ALL_OPS), signs_of(state)).program, batch_states)
+    _, facts_ms = grounded("#show.", batch_states)
+    print(f"{len(batch_states)} states of random_state({n}, {seed}): {atoms:.0f} ground atoms a state, ", end="")
+    print(f"{ms:.3f} ms CPU a state; the facts alone, no rule: {facts_ms:.3f} ms; ", end="")
+    print(f"the plain search's successors: {plain_ms(state, batch_states):.3f} ms")
 
 
 if __name__ == "__main__":
