@@ -40,7 +40,7 @@ TOUCH_HEIGHT = 1.5
 MIN_ROPE_LENGTH = 0.3  # skeleton pixels undercount diagonal runs, and some rope may be hidden: a loose bound
 # Ropes that touch side by side meet in a groove half a rope high; a rope's own top stays above this
 # share of its height over 87 % of its width, so the mask cut there parts touching ropes again.
-GROOVE_CUT = 0.75
+GROOVE_CUT = 0.80
 
 
 @dataclass(frozen=True)
