@@ -38,9 +38,6 @@ TOUCH_HEIGHT = 1.5
 # shorter, most of the rope is hidden, off the table or out of view, and what is seen says
 # nothing about the state (a simulation that blew up leaves the clamped stub only).
 MIN_ROPE_LENGTH = 0.3  # skeleton pixels undercount diagonal runs, and some rope may be hidden: a loose bound
-# Ropes that touch side by side meet in a groove half a rope high; a rope's own top stays above this
-# share of its height over 87 % of its width, so the mask cut there parts touching ropes again.
-GROOVE_CUT = 0.80
 
 
 @dataclass(frozen=True)
@@ -654,19 +651,6 @@ def find_rope(rgb: np.ndarray, heights: np.ndarray | None = None) -> tuple[np.nd
     return rope, clamp
 
 
-def part_touching(rope: np.ndarray, heights: np.ndarray) -> np.ndarray:
-    """The rope mask with the grooves between touching ropes cut out.
-
-    Ropes lying side by side, or a tip against a strand, are one blob in colour, and its
-    skeleton runs along their groove (a three-branch junction, or strands that follow each
-    other). A round rope is highest along its middle; where two touch, the surface between them
-    dips to half a rope's height. Keeping only the pixels above ``GROOVE_CUT`` of a rope's top
-    (the median over the colour mask's skeleton) parts them; a strand on another stays whole."""
-    smooth = cv2.medianBlur(heights.astype(np.float32), 5)  # the camera's depth noise, not the rope's shape
-    top = float(np.median(smooth[skeletonize(rope)]))
-    return rope & (smooth > GROOVE_CUT * top)
-
-
 def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View | None = None) -> tuple[int, int]:
     """E_l: the loose end (strand and side) next to the clamp.  The side matters when one
     strand has both loose ends (no crossing): the walk must start at the clamped one."""
@@ -728,8 +712,8 @@ def trace_rope(
 def rope_graph(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> RopeGraph:
     """Mask, skeleton and pruned skeleton graph of the rope; raises :class:`Ambiguous`."""
     rope, clamp = find_rope(rgb, camera.position[2] - depth)
-    width = float(rope.sum()) / max(int(skeletonize(rope).sum()), 1)
-    skeleton = skeletonize(part_touching(rope, camera.position[2] - depth))
+    skeleton = skeletonize(rope)
+    width = float(rope.sum()) / max(int(skeleton.sum()), 1)
     view = View(depth, camera, width)
     seen_length = float(skeleton.sum()) * camera.metres_per_pixel
     if seen_length < MIN_ROPE_LENGTH:

@@ -68,33 +68,27 @@ def test_the_runner_observes_such_a_view_with_the_line_to_grasp_on(name: str) ->
 
     rgb, depth, camera, truth, previous = frame(name)
     plain = observe(rgb, depth, camera)
-    # Without candidates: unsure, a guess flagged as one, or (the tip parted from the strand by
-    # the groove between them, overhand-right-s0-0008) the true state.
-    assert plain.state is None or plain.touching or plain.state.relabelled() == truth.relabelled()
+    assert plain.state is None or plain.touching  # without candidates: unsure, or a guess flagged as one
     seen = observe(rgb, depth, camera, expected(previous), rope_length(name))
     assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
-    # Inferred, not seen (it may decide a step only as the plan's prediction), unless seen plainly.
-    assert seen.touching == (plain.state is None or plain.touching)
+    assert seen.touching  # inferred, not seen: it may decide a step only as the plan's prediction
     assert len(seen.passage_arcs) == len(seen.state) and seen.length > 0.5  # a line to grasp on
 
 
 def test_a_walk_that_leaves_rope_out_is_refused() -> None:
     """A figure-eight ravel left a small curl and three crossings so close together that the
-    plain eye once walked straight through them (two crossings read, five true); with the
-    grooves between touching ropes cut, it is unsure of that view. The runner's rule against
-    such walks: one that covers less than the rope by more than a curl of it is refused. Here
-    on a view read whole, of a rope said to be longer than the walk by twice that."""
+    plain eye walked straight through them (two crossings read, five true). The walk covered
+    4.5 cm less than the rope: more than a curl of it, so the runner's eye is unsure."""
     from knotasp.runners.observe import UNSEEN_ROPE, observe
 
-    rgb, depth, camera, truth, previous = frame("figure-eight-s0-0026.npz")
-    plain = eye.perceive(rgb, depth, camera)
-    assert plain.state is None or plain.state.relabelled() == truth.relabelled()
-    name = "overhand-right-s0-0008.npz"
+    name = "figure-eight-s0-0026.npz"
     rgb, depth, camera, truth, previous = frame(name)
-    whole = observe(rgb, depth, camera, expected(previous), rope_length(name))
-    assert whole.state is not None and whole.state.relabelled() == truth.relabelled()
-    short = observe(rgb, depth, camera, expected(previous), whole.length + 2 * UNSEEN_ROPE)
-    assert short.state is None and "left rope out" in short.ambiguous[-1]
+    plain = eye.perceive(rgb, depth, camera)
+    assert plain.state is not None and plain.state.size < truth.size  # what the rule is for
+    length = rope_length(name)
+    assert length - observe(rgb, depth, camera).length > UNSEEN_ROPE
+    seen = observe(rgb, depth, camera, expected(previous), length)
+    assert seen.state is None and "left rope out" in seen.ambiguous[-1]
 
 
 def test_a_tip_just_under_a_strand_cannot_be_decided_and_stays_unsure() -> None:
@@ -150,15 +144,3 @@ def test_camera_noise_is_seeded_and_of_the_size_asked() -> None:
     clean.close()
     table = slice(0, 100)  # a corner of the view with no rope in it
     assert np.std(depth[table, table] - depth_clean[table, table]) == pytest.approx(0.001, rel=0.05)
-
-
-def test_ropes_touching_side_by_side_are_parted_by_the_groove_between_them() -> None:
-    # A granny's last kink: its loop lies along the strand it leaves, one blob in colour, and
-    # the skeleton runs along the groove between them (a three-branch junction). The depth
-    # image dips there to about half a rope's height; cut at the groove, the two are two.
-    rgb, depth, camera, truth, _ = frame("granny-0010.npz")
-    heights = camera.position[2] - depth
-    rope, _ = eye.find_rope(rgb, heights)
-    assert (rope & ~eye.part_touching(rope, heights)).sum() < 0.5 * rope.sum()  # the rope itself stays
-    seen = eye.perceive(rgb, depth, camera)
-    assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
