@@ -1,7 +1,6 @@
 """The eye: the crossing state of the rope from the top camera's RGB and depth images only.
 
-Pipeline: colour threshold (OpenCV, HSV) -> rope mask, cut at the grooves between
-touching ropes (depth image) -> skeleton (scikit-image)
+Pipeline: colour threshold (OpenCV, HSV) -> rope mask -> skeleton (scikit-image)
 -> skeleton graph (ends, junctions, strands between them) -> trace from the left
 end through every junction straight on -> at each crossing, the strand whose
 surface is higher next to the crossing (depth image) is upper, and the sign is

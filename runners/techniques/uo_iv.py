@@ -41,7 +41,7 @@ class UncrossEnd(Technique):
         moves = self._moves(step, state, obs, attempt)
         if len(moves) == 1 and not moves[0].whole:  # a pull or a squaring-up: nothing to choose
             return moves
-        if moves[0].whole and not moves[-1].whole:
+        if moves[0].whole and moves[-1].length <= self.params.increment:
             # A stalled down-end is pulled on unless the lifted carry is predicted to gain: the
             # model has called a carry harmless that tangled the end in the world (seeds 11, 17).
             moves = [moves[-1], *moves[:-1]]
