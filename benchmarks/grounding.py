@@ -32,8 +32,8 @@ from knotasp.random_states import random_state
 from knotasp.solver import BATCH_STATES, Setting, Transitions, _path_facts, signs_of
 
 
-def first_states(state: State, count: int) -> list[tuple[int, ...]]:
-    """The first ``count`` states of the graph in breadth-first order, as node codes."""
+def first_states(state: State, count: int) -> list[tuple[tuple[int, str], ...]]:
+    """The first ``count`` states of the graph in breadth-first order, as the plain search's words."""
     signs = {p.label: p.sign for p in state.passages}
     start = tuple((p.label, p.part) for p in state.passages)
     seen, order = {start}, [start]
@@ -44,7 +44,12 @@ def first_states(state: State, count: int) -> list[tuple[int, ...]]:
             if new not in seen:
                 seen.add(new)
                 order.append(new)
-    return [tuple(2 * label + (part == "l") for label, part in word) for word in order[:count]]
+    return order[:count]
+
+
+def node_codes(word: tuple[tuple[int, str], ...]) -> tuple[int, ...]:
+    """A plain search's word as the node codes the transition program reads."""
+    return tuple(2 * label + (part == "l") for label, part in word)
 
 
 def grounded(program: str, batch_states: list[tuple[int, ...]]) -> tuple[float, float]:
@@ -63,10 +68,9 @@ def grounded(program: str, batch_states: list[tuple[int, ...]]) -> tuple[float, 
     return atoms / k, (time.process_time() - started) / k * 1000
 
 
-def plain_ms(state: State, batch_states: list[tuple[int, ...]]) -> float:
+def plain_ms(state: State, words: list[tuple[tuple[int, str], ...]]) -> float:
     """CPU ms a state of the plain search's successors of the same states."""
     signs = {p.label: p.sign for p in state.passages}
-    words = [tuple((code // 2, "l" if code % 2 else "u") for code in s) for s in batch_states]
     started = time.process_time()
     for word in words:
         plain_successors(word, signs, ALL_OPS)
@@ -76,12 +80,13 @@ def plain_ms(state: State, batch_states: list[tuple[int, ...]]) -> float:
 def main() -> None:
     n, seed, count = (int(a) for a in sys.argv[1:4]) if len(sys.argv) > 3 else (12, 1, 1000)
     state = random_state(n, seed)
-    batch_states = first_states(state, count)
+    words = first_states(state, count)
+    batch_states = [node_codes(word) for word in words]
     atoms, ms = grounded(Transitions(Setting(ALL_OPS), signs_of(state)).program, batch_states)
     _, facts_ms = grounded("#show.", batch_states)
     print(f"{len(batch_states)} states of random_state({n}, {seed}): {atoms:.0f} ground atoms a state, ", end="")
     print(f"{ms:.3f} ms CPU a state; the facts alone, no rule: {facts_ms:.3f} ms; ", end="")
-    print(f"the plain search's successors: {plain_ms(state, batch_states):.3f} ms")
+    print(f"the plain search's successors: {plain_ms(state, words):.3f} ms")
 
 
 if __name__ == "__main__":
