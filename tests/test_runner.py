@@ -20,6 +20,7 @@ from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
 
 from knotasp.drawing import draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.notation import State  # noqa: E402
 from knotasp.planner import Problem, solve  # noqa: E402
 from knotasp.solver import Plan, Setting, successors  # noqa: E402
 
@@ -76,6 +77,11 @@ def test_ravel_overhand_end_to_end() -> None:
     assert report["success"], report
 
 
+def lay(world: ArmWorld, state: State, params: WorldParams, seed: int) -> None:
+    """Lay the rope of ``world`` afresh as a drawing of ``state``, with the demos' shape noise."""
+    world.lay(noisy(draw_curve(state, length=params.length, radius=params.radius), seed), settle=1.0)
+
+
 def test_recovers_when_the_rope_is_moved_between_steps() -> None:
     """After step 1 the rope is taken and laid again as a kink of the other handedness (its end on
     top), a state on no plan from the overhand: the runner sees it, re-plans from it and still
@@ -87,7 +93,7 @@ def test_recovers_when_the_rope_is_moved_between_steps() -> None:
     def move_the_rope(world: ArmWorld, steps: int) -> None:
         if steps == 1:
             moved.append(true_state(world.vertices()))
-            world.lay(noisy(draw_curve(kink, length=params.length, radius=params.radius), SEED), settle=1.0)
+            lay(world, kink, params, SEED)
 
     runner = overhand_runner(SEED, between_steps=move_the_rope)
     plan = runner.plan_from(OVERHAND)
@@ -153,7 +159,7 @@ def test_a_tie_undoes_a_crossing_of_the_wrong_sign() -> None:
     def flip_crossing_2(world: ArmWorld, steps: int) -> None:
         if steps == 2:
             moved.append(true_state(world.vertices()))
-            world.lay(noisy(draw_curve(wrong, length=params.length, radius=params.radius), SEED), settle=1.0)
+            lay(world, wrong, params, SEED)
 
     world = ArmWorld(params)
     world.lay(straight_rope(params), settle=1.0)
@@ -207,7 +213,7 @@ def test_a_strand_slid_across_a_crossing() -> None:
     step, goal = next((s, t) for s, t in successors(start, Setting(("AO_III",))) if s.op == "AO_III")
     params = replace(WorldParams(), length=0.6, vertices=61)
     world = ArmWorld(params)
-    world.lay(noisy(draw_curve(start, length=params.length, radius=params.radius), 0), settle=1.0)
+    lay(world, start, params, 0)
     runner = Runner(world, Setting(("AO_III",)), goal)
     result = runner.run(runner.plan_from(start))
     assert [s.step.op for s in result.steps] == ["AO_III"], result.message
