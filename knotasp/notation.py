@@ -105,6 +105,12 @@ class State:
         flip = {"u": "l", "l": "u"}
         return State(tuple(Passage(p.label, flip[p.part], p.sign) for p in self.passages))
 
+    def switched(self, label: int) -> State:
+        """Crossing ``label`` switched where it lies (its lower strand laid over the upper): its
+        parts swap and its sign changes (unlike :meth:`turned_over`, the view is not mirrored)."""
+        flip = {"u": "l", "l": "u"}
+        return State(tuple(Passage(p.label, flip[p.part], -p.sign) if p.label == label else p for p in self.passages))
+
     def without(self, labels: set[int]) -> State:
         """The passages of the other crossings, in order (a sub-word, not a move)."""
         return State(tuple(p for p in self.passages if p.label not in labels))

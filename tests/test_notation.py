@@ -2,10 +2,12 @@
 
 import pytest
 
+from knotasp.drawing import curve_matches, draw_curve
 from knotasp.examples import LIBRARY, resolve_state
 from knotasp.graph import build_graph, explore
 from knotasp.notation import NotationError, check_well_formed, parse_state, parse_tokens
 from knotasp.planar import PlanarMap, is_realizable
+from knotasp.random_states import state_of_curve
 from knotasp.solver import Setting
 
 FIG1_PAPER = "E_l-C_1^{u-}-C_2^{l-}-C_3^{l+}-C_4^{u+}-C_5^{u-}-C_1^{l-}-C_2^{u-}-C_5^{l-}-C_4^{l+}-C_3^{u+}-E_r"
@@ -83,3 +85,16 @@ def test_bowknot_restorations_of_the_lost_symbol():
             figures[lost[i - 1] if i else "E_l"] = (len(graph.states), len(graph.transitions))
     assert len(figures) == 6
     assert {after for after, fig in figures.items() if fig == (44, 75)} == {"E_l", "1l+", "7u+", "9l+"}
+
+
+@pytest.mark.parametrize("label", [1, 2, 3])
+def test_a_crossing_switched_where_it_lies_reads_as_the_switched_state(label):
+    """Laying the lower strand of one crossing of a drawn curve over its upper one gives
+    ``State.switched``: the parts swap and the sign changes (the view is not mirrored)."""
+    state = resolve_state("fig7").relabelled()
+    drawing = draw_curve(state)
+    upper_first = curve_matches(drawing.points, state, exact=True)
+    k = label - 1  # intersection k, by its earlier parameter, is crossing k + 1 of a relabelled state
+    swapped = [not up if i == k else up for i, up in enumerate(upper_first)]
+    assert state_of_curve(drawing.points, swapped) == state.switched(label).relabelled()
+    assert state.switched(label).sign(label) == -state.sign(label)

@@ -18,7 +18,7 @@ from knotasp.runners.rig import ArmWorld  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
 from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
 
-from knotasp.drawing import draw_curve  # noqa: E402
+from knotasp.drawing import Drawing, crossings_of, curve_matches, draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
 from knotasp.notation import State  # noqa: E402
 from knotasp.planner import Problem, solve  # noqa: E402
@@ -142,35 +142,42 @@ def test_a_tie_replanned_from_a_wrong_crossing_undoes_it_in_the_goals_labels(see
         assert set(state.crossings) <= labels and set(step.crossings) <= labels, (step, state)
 
 
-def test_a_tie_undoes_a_crossing_of_the_wrong_sign() -> None:
-    """After the tie's second CO_IV (`1l- 2u- 1u- 2l-` of Fig. 7) the rope is taken and laid
-    again with crossing 2 of the other sign, `1l- 2l+ 2u+ 1u-`, on no tying plan of Fig. 7 (a
-    pull that flips a crossing leaves such a state): the runner re-plans a convert from what it
-    sees and its UO_IV steps bring the rope back onto the tying plan. That the CO steps after
-    the undo then finish is not asserted: the last one has stayed unsure (docs/runner.md,
-    session 19)."""
-    goal, wrong, params = resolve_state("fig7"), resolve_state("1l- 2l+ 2u+ 1u-"), WorldParams()
-    start, goal, setting, identity = setup("tie", goal, (), ("UO_IV",))
-    plan = right_end_first(solve(Problem(start, goal, setting, identity=identity)).plans)
-    on_plan = [s.relabelled() for s in plan.states]
-    assert wrong.relabelled() not in on_plan
-    moved = []
+def switch_where_it_lies(world: ArmWorld, label: int, params: WorldParams) -> State:
+    """Lay the rope of ``world`` again where it lies, with crossing ``label`` switched (its lower
+    strand over the upper, as if that crossing had been made the wrong way); the state laid."""
+    xy = world.vertices()[:, :2].copy()
+    switched = true_state(world.vertices()).switched(label)
+    upper_first = curve_matches(xy, switched, exact=True)
+    world.lay(Drawing(switched, xy, crossings_of(xy, switched, upper_first), params.radius, 0.0), settle=1.0)
+    return switched
 
-    def flip_crossing_2(world: ArmWorld, steps: int) -> None:
-        if steps == 2:
-            moved.append(true_state(world.vertices()))
-            lay(world, wrong, params, SEED)
+
+def test_a_tie_undoes_a_crossing_of_the_wrong_sign_and_finishes() -> None:
+    """After the tie's last CO_IV, the rope is laid again where it lies with crossing 3 switched
+    (`1l- 2u- 3u+ 1u- 2l- 3l+`, on no tying plan of Fig. 7): the runner re-plans a convert from
+    what it sees, undoes crossing 3 by UO_IV, makes it again by CO_IV and ties the goal."""
+    params = WorldParams()
+    start, goal, setting, identity = setup("tie", resolve_state("fig7"), (), ("UO_IV",))
+    plan = right_end_first(solve(Problem(start, goal, setting, identity=identity)).plans)
+    laid = []
+
+    def switch_crossing_3(world: ArmWorld, steps: int) -> None:
+        if steps == 3:
+            laid.extend([true_state(world.vertices()), switch_where_it_lies(world, 3, params)])
 
     world = ArmWorld(params)
     world.lay(straight_rope(params), settle=1.0)
-    runner = Runner(world, setting, goal, identity, replace(PARAMS, max_steps=5),
-                    dividing=dividing_points(goal, params), between_steps=flip_crossing_2)  # fmt: skip
+    runner = Runner(world, setting, goal, identity, PARAMS, dividing=dividing_points(goal, params),
+                    between_steps=switch_crossing_3)  # fmt: skip
     result = runner.run(plan)
+    true = true_state(world.vertices())
     world.close()
-    assert moved == [plan.states[2].relabelled()], moved  # steps 1 and 2 were done as planned
-    undo = [record for record in result.steps[2:] if record.step.op == "UO_IV"]
-    assert result.replans >= 1 and undo, result.message
-    assert undo[-1].after is not None and undo[-1].after.relabelled() in on_plan, [r.to_json() for r in undo]
+    assert laid and laid[0] == goal.relabelled(), laid  # the three steps were done as planned
+    wrong = laid[1].relabelled()
+    assert wrong not in [s.relabelled() for s in plan.states]
+    undo = result.steps[3]
+    assert undo.step.op == "UO_IV" and undo.before == wrong and result.replans >= 1, undo.to_json()
+    assert result.success and true.relabelled() == goal.relabelled(), (result.message, true.ascii())
 
 
 def test_ties_the_overhand_of_fig7() -> None:
