@@ -25,7 +25,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 from knotasp.runners.demos import STRAIGHT, placed  # noqa: E402
-from knotasp.runners.execute import Runner, right_end_first  # noqa: E402
+from knotasp.runners.execute import Runner, first_plan  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
 from knotasp.runners.trials import TRIAL_START, trial_params  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
@@ -33,7 +33,7 @@ from knotasp.sim.truth import true_state  # noqa: E402
 from knotasp.drawing import draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
 from knotasp.notation import State  # noqa: E402
-from knotasp.planner import Problem, solve  # noqa: E402
+from knotasp.planner import Problem  # noqa: E402
 from knotasp.solver import Setting  # noqa: E402
 
 RAVEL = Setting(("UO_IV",), fixed=("left",), one_hand=True)
@@ -66,7 +66,7 @@ def capture(knot: State, state: State, seed: int, path: Path) -> str:
         return original(step, planned, obs, caption, expected)
 
     runner.execute_step = execute_step
-    plan = right_end_first(solve(Problem(knot, STRAIGHT, RAVEL, identity="shape")).plans)
+    plan = first_plan(Problem(knot, STRAIGHT, RAVEL, identity="shape"))
     try:
         result = runner.run(plan)
     except Reached:

@@ -1,10 +1,7 @@
-% A fixed end (the fixture of the case study) cannot be moved: no operation
-% that moves that end (moves_end/3 of its file) pulls it out of, or lays it
-% over, a crossing.
+% A fixed end (the fixture of the case study) is clamped: no operation moves
+% it (clamped_ends.lp).
 
-#defined moves_end/3.
-
-blocked(O,S) :- fixed(E), moves_end(O,E,S).
+clamped(E) :- fixed(E).
 
 % The fixture clamps the terminal segment of the fixed end: no grasp holds it
 % (so the candidate grasps are made, grasps.lp).

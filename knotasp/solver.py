@@ -57,15 +57,21 @@ class Setting:
     one_hand: bool = False
     knotting: bool = False  # steps are searched as UO but executed as their CO inverse
     extra: tuple[str, ...] = ()  # paths of the user's own encodings (operations, constraints)
+    clamped: tuple[str, ...] = ()  # ends no operation moves, the rope beside them still grasped (a tie's clamp)
 
     def program(self) -> str:
         known = operations()
         files = [*TRANSITION, *(known[name].encoding for name in self.ops)]
         if self.fixed:
             files.append("fixed_ends.lp")
+        if self.fixed or self.clamped:
+            files.append("clamped_ends.lp")
         if self.one_hand:
             files.append("one_hand.lp")
-        facts = "".join(f"fixed({end}).\n" for end in self.fixed) + ("knotting.\n" if self.knotting else "")
+        facts = "".join(f"fixed({end}).\n" for end in self.fixed) + "".join(
+            f"clamped({end}).\n" for end in self.clamped
+        )
+        facts += "knotting.\n" if self.knotting else ""
         if self.extra:  # the user's rules may exclude grasps or read the candidates (grasps.lp)
             facts += "make_candidates.\n"
         texts = [encoding_text(f) for f in files] + [user_encoding(path) for path in self.extra]

@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
-from knotasp.runners.execute import Frame, Runner, RunResult, right_end_first
+from knotasp.runners.execute import Frame, Runner, RunResult, first_plan
 from knotasp.runners.faults import Faults, FaultStop
 from knotasp.runners.interrupt import Stopped, stoppable
 from knotasp.runners.params import PARAMS, RunnerParams
@@ -142,12 +142,15 @@ def setup(mode: str, state: State, fixed: tuple[str, ...], ops: tuple[str, ...],
     every grasp is planned and the techniques take the front-side ones (the hand is above).  A
     convert lays ``state`` and makes ``goal``: its plan goes down by UO steps and up by CO steps."""
     one_hand = ops == ("UO_IV",)
+    # E_l is always clamped in the world (the eye finds it by the clamp): no plan may move it.
+    # A tie is not planned with it fixed, which also refuses every grasp on its terminal segment
+    # (on a rope with few crossings, most of the rope).
     if mode == "ravel":
-        return state, STRAIGHT, Setting(ops, fixed=fixed, one_hand=one_hand), "shape"
+        return state, STRAIGHT, Setting(ops, fixed=fixed, one_hand=one_hand, clamped=("left",)), "shape"
     if mode == "tie":
-        return STRAIGHT, state, Setting(ops, one_hand=one_hand), "labels"
-    if mode == "convert" and goal is not None:  # as a tie: the clamp is kept by the plan chosen (right_end_first)
-        return state, goal, Setting(ops, one_hand=one_hand), "relabel"
+        return STRAIGHT, state, Setting(ops, one_hand=one_hand, clamped=("left",)), "labels"
+    if mode == "convert" and goal is not None:
+        return state, goal, Setting(ops, one_hand=one_hand, clamped=("left",)), "relabel"
     raise ValueError(f"unknown mode {mode!r} (or a convert without a goal): ravel, tie or convert")
 
 
@@ -182,13 +185,13 @@ def simulate(
     are injected at ``fault_rate`` per plan step, seeded by ``seed``; the report's ``faults`` says
     how many were injected, noticed and got past.
     """
-    from knotasp.planner import Problem, solve
+    from knotasp.planner import Problem
 
     wall = time.perf_counter()
     params = params or WorldParams()
     fixed = tuple(end for end, on in (("left", fix_left), ("right", fix_right)) if on)
     start, goal, setting, identity = setup(mode, state, fixed, ops, goal)
-    plan = right_end_first(solve(Problem(start, goal, setting, identity=identity)).plans)  # NoPlan: before any world
+    plan = first_plan(Problem(start, goal, setting, identity=identity))  # NoPlan: before any world
     world = ArmWorld(params, Faults(faults, fault_rate, seed))
     drawing = straight_rope(params) if mode == "tie" else draw_curve(start, length=params.length, radius=params.radius)
     world.lay(placed(drawing, seed, variation, params), settle=1.0)

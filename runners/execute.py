@@ -68,13 +68,13 @@ class RunResult:
         return sum(s.retries for s in self.steps)
 
 
-def right_end_first(plans: list[Plan]) -> Plan:
-    """E_l is held by the clamp: of the plans, the first whose steps all move the right end.
-    (A tie is planned without the fixed-end rules, which refuse every grasp on the terminal
-    segment of E_l: on a rope with few crossings that is most of it.)"""
-    for plan in plans:
-        if all(step.end != "left" for step in plan.steps):
-            return plan
+def first_plan(problem: Problem) -> Plan:
+    """The planner's first (shortest) plan for ``problem``; :class:`NoPlan` if it has none.
+    E_l is clamped in the world: the runner's settings say so (``Setting.clamped``), so no plan
+    moves it."""
+    plans = solve(problem).plans
+    if not plans:
+        raise NoPlan(f"no plan from {problem.start.ascii()} to {problem.goal.ascii()} within {problem.horizon} steps")
     return plans[0]
 
 
@@ -151,10 +151,7 @@ class Runner:
     def plan_from(self, state: State) -> Plan:
         """The first plan from ``state`` to the goal: an unknotting or knotting one, or, from a
         state no such plan passes (a kink of the wrong sign), a convert that undoes it first."""
-        result = solve(Problem(state, self.goal, self.setting, identity=self.identity))
-        if not result.plans:
-            raise NoPlan(f"no plan from {state.ascii()}")
-        return in_goal_labels(right_end_first(result.plans), self.goal)
+        return in_goal_labels(first_plan(Problem(state, self.goal, self.setting, identity=self.identity)), self.goal)
 
     def steps_left(self, state: State) -> int:
         """Steps of the plan the runner would take from ``state`` (foresight ranks moves by it)."""

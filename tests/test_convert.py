@@ -123,6 +123,19 @@ def test_fixed_end_convert():
     replay(result)
 
 
+def test_a_clamped_end_turns_a_knotting_problem_into_a_convert():
+    """The kink `1l- 1u-` is crossing 2 of the overhand knot, so the knotting search finds it, but
+    the plans from it make crossing 1 with E_l. With E_l clamped (no operation moves it, the rope
+    beside it may be grasped) the plan undoes the kink with E_r and ties again with E_r."""
+    kink, overhand = resolve_state("1l- 1u-"), resolve_state("overhand")
+    free = solve(Problem(kink, overhand, ONE_HAND, identity="relabel"))
+    assert free.kind == "knotting" and all("left" in {s.end for s in p.steps} for p in free.plans)
+    result = solve(Problem(kink, overhand, replace(ONE_HAND, clamped=("left",)), identity="relabel"))
+    assert result.kind == "convert" and result.plans
+    assert all({s.end for s in p.steps} == {"right"} and ops(p) == ["UO"] + ["CO"] * 3 for p in result.plans)
+    replay(result)
+
+
 def test_knotting_and_unknotting_keep_their_kind(capsys):
     assert main(["solve", "E_l-E_r", "--goal", "fig7", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

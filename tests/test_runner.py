@@ -11,7 +11,7 @@ from dataclasses import replace  # noqa: E402
 
 import numpy as np  # noqa: E402
 from knotasp.runners.demos import STRAIGHT, dividing_points, noisy, setup, simulate, straight_rope  # noqa: E402
-from knotasp.runners.execute import Runner, in_goal_labels, right_end_first  # noqa: E402
+from knotasp.runners.execute import Runner, first_plan, in_goal_labels  # noqa: E402
 from knotasp.runners.observe import observe  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
@@ -21,7 +21,7 @@ from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
 from knotasp.drawing import Drawing, crossings_of, curve_matches, draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
 from knotasp.notation import State  # noqa: E402
-from knotasp.planner import Problem, solve  # noqa: E402
+from knotasp.planner import Problem  # noqa: E402
 from knotasp.solver import Plan, Setting, successors  # noqa: E402
 
 pytestmark = pytest.mark.sim
@@ -130,8 +130,8 @@ def test_a_tie_replanned_from_a_wrong_crossing_undoes_it_in_the_goals_labels(see
     undoes it by UO steps and ties again by CO steps, moving only the free end, and its CO part
     names the goal's crossings (the CO technique looks up their dividing points by label)."""
     goal = resolve_state("fig7")
-    plans = solve(Problem(resolve_state(seen), goal, Setting(("UO_IV",), one_hand=True), identity="relabel")).plans
-    plan = in_goal_labels(right_end_first(plans), goal)
+    tie = Setting(("UO_IV",), one_hand=True, clamped=("left",))
+    plan = in_goal_labels(first_plan(Problem(resolve_state(seen), goal, tie, identity="relabel")), goal)
     ops = [step.op for step in plan.steps]
     assert ops == sorted(ops, reverse=True) and ops[0] == "UO_IV" and ops[-1] == "CO_IV", ops  # down, then up
     assert all(step.end == "right" for step in plan.steps)
@@ -158,7 +158,7 @@ def test_a_tie_undoes_a_crossing_of_the_wrong_sign_and_finishes() -> None:
     what it sees, undoes crossing 3 by UO_IV, makes it again by CO_IV and ties the goal."""
     params = WorldParams()
     start, goal, setting, identity = setup("tie", resolve_state("fig7"), (), ("UO_IV",))
-    plan = right_end_first(solve(Problem(start, goal, setting, identity=identity)).plans)
+    plan = first_plan(Problem(start, goal, setting, identity=identity))
     laid = []
 
     def switch_crossing_3(world: ArmWorld, steps: int) -> None:
