@@ -68,9 +68,8 @@ class Setting:
             files.append("clamped_ends.lp")
         if self.one_hand:
             files.append("one_hand.lp")
-        facts = "".join(f"fixed({end}).\n" for end in self.fixed) + "".join(
-            f"clamped({end}).\n" for end in self.clamped
-        )
+        facts = "".join(f"fixed({end}).\n" for end in self.fixed)
+        facts += "".join(f"clamped({end}).\n" for end in self.clamped)
         facts += "knotting.\n" if self.knotting else ""
         if self.extra:  # the user's rules may exclude grasps or read the candidates (grasps.lp)
             facts += "make_candidates.\n"
