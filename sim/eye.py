@@ -446,7 +446,6 @@ class View:
     depth: np.ndarray
     camera: Camera
     width: float  # rope width in pixels, measured from the mask
-    rope: np.ndarray | None = None  # the rope mask the skeleton was taken from
 
     def table_xy(self, row_col: np.ndarray) -> np.ndarray:
         return self.camera.to_table(row_col[1], row_col[0], self.camera.position[2])[:2]
@@ -489,32 +488,6 @@ def only_touching(view: View, graph: SkeletonGraph, junction: int) -> bool:
     return max(heights) - low < MIN_HEIGHT_GAP and top < TOUCH_HEIGHT * low
 
 
-# Rope widths past a T's centre, across its strand from the stem, where rope would show a tip gone
-# through; and how far (rope widths) from every skeleton strand a pixel there must be to be that tip.
-BEYOND = (1.0, 2.0)
-OFF_STRANDS = 0.9
-
-
-def tip_beyond(view: View, graph: SkeletonGraph, junction: int, stem: tuple[int, int]) -> bool:
-    """Rope lies on the far side of the strand, in line with the stem, that no skeleton strand
-    explains: the tip went on under (or over) the strand, and only its stub, too short for the
-    skeleton, shows.  A tip that touches the strand leaves the table bare there.  (Across a
-    shallow T the far side lies on the strand itself, and nothing is found.)"""
-    if view.rope is None:
-        return False
-    x, y = port_direction(graph, stem, 1.5 * view.width)  # away from the junction, x right, y up
-    across = view.width * np.array([y, -x])  # one rope width across the strand, in (row, col)
-    probes = graph.junctions[junction].centre + np.outer(np.linspace(*BEYOND, 5), across)
-    skeleton = np.vstack([st.path for st in graph.strands])
-    h, w = view.rope.shape
-    for r, c in np.round(probes).astype(int):
-        if not (0 <= r < h and 0 <= c < w and view.rope[r, c]):
-            continue
-        if np.hypot(*(skeleton - (r, c)).T).min() > OFF_STRANDS * view.width:
-            return True
-    return False
-
-
 def loose_ends(graph: SkeletonGraph) -> int:
     """Strand sides that end in no junction: rope ends (two, if the rope is seen whole)."""
     return sum(end is None for s in graph.strands for end in s.ends)
@@ -544,8 +517,6 @@ def free_touching_ends(
     strands, used = list(graph.strands), set()
     for straight, j, (k, side) in sorted(candidates)[: wanted * 3]:
         if j in used or straight > -0.5 or len(used) >= wanted or not only_touching(view, graph, j):
-            continue
-        if tip_beyond(view, graph, j, (k, side)):
             continue
         used.add(j)
         ends = list(strands[k].ends)
@@ -742,7 +713,7 @@ def rope_graph(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> RopeGraph:
     rope, clamp = find_rope(rgb, camera.position[2] - depth)
     skeleton = skeletonize(rope)
     width = float(rope.sum()) / max(int(skeleton.sum()), 1)
-    view = View(depth, camera, width, rope)
+    view = View(depth, camera, width)
     seen_length = float(skeleton.sum()) * camera.metres_per_pixel
     if seen_length < MIN_ROPE_LENGTH:
         raise Ambiguous(
