@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -14,13 +15,33 @@ from knotasp.sim.world import ROPE, RopeWorld, WorldParams
 from knotasp.drawing import Drawing
 from knotasp.notation import State
 
-SAFE = 0.06  # m above the rope for moves between grasps
+
+@dataclass(frozen=True)
+class Motion:
+    """How fast the arm moves (peaks of its minimum-jerk moves): slowly where it touches the rope,
+    fast through free space, where it only costs time (docs/runner.md, session 21)."""
+
+    safe: float = 0.06  # m above the rope for moves between grasps
+    transit_speed: float = 0.8  # m/s to above a grasp point, the hand clear of the rope (a UR5e tops 1 m/s)
+    transit_turn: float = 3.0  # rad/s the fingers turn on the way there, to lie along the rope
+    descent_speed: float = 0.125  # m/s down onto the rope: the pads must not knock it away
+    slow_height: float = 0.02  # m above the grasp height from which the hand comes down at descent_speed
+    carry_speed: float = 0.05  # m/s with the rope in the hand (the model rope's hand moves so too)
+    rise_speed: float = 0.3  # m/s up from the rope after letting go
+    park_speed: float = 2.5  # rad/s joint speed to the park pose, out of the camera's view
 
 
 class ArmWorld(RopeWorld):
     """A :class:`RopeWorld` whose model also holds the arm and its grasp constraints."""
 
-    def __init__(self, params: WorldParams, faults: Faults | None = None, check: FrameCheck = FRAME_CHECK) -> None:
+    def __init__(
+        self,
+        params: WorldParams,
+        faults: Faults | None = None,
+        check: FrameCheck = FRAME_CHECK,
+        motion: Motion = Motion(),
+    ) -> None:
+        self.motion = motion
         self.arm_params = ArmParams(rope=ROPE, rope_vertices=params.vertices, rope_radius=params.radius)
         arm = arm_xml(self.arm_params)
         super().__init__(params, (arm.worldbody,), (arm.actuator,), arm.sections())
@@ -51,7 +72,7 @@ class ArmWorld(RopeWorld):
     # --- acts ----------------------------------------------------------------------------
 
     def park(self) -> None:
-        self.controller.move_joints(self.arm_params.park, joint_speed=1.5)
+        self.controller.move_joints(self.arm_params.park, joint_speed=self.motion.park_speed)
 
     def new_step(self) -> None:
         """A plan step starts (the fault schedule counts in steps)."""
@@ -94,23 +115,25 @@ class ArmWorld(RopeWorld):
         controller refuses the target, before the arm moves."""
         if self.faults.strike("unreachable"):
             raise Unreachable(f"IK failure: no posture reaches ({xy[0]:.3f}, {xy[1]:.3f}, {z:.3f}) m")
-        self.controller.approach(xy, yaw, grasp_z=z, safe_height=SAFE, speed=0.25)
+        m = self.motion
+        self.controller.approach(
+            xy, yaw, grasp_z=z, safe_height=m.safe, speed=m.transit_speed, descent_speed=m.descent_speed,
+            turn_speed=m.transit_turn, slow_height=m.slow_height,
+        )  # fmt: skip
         tip = self.grip_position()
         free = [i for i in range(self.params.vertices) if i not in self.arm_params.rope_pinned]
         verts = self.vertices()
         nearest = min(free, key=lambda i: float(np.linalg.norm(verts[i] - tip)))
         return self.hand.grasp(self.model, self.data, nearest)
 
-    def carry(
-        self, path: list[np.ndarray], lift: float = 0.0, speed: float = 0.05, turn: float = 0.0, glide: bool = False
-    ) -> bool:
+    def carry(self, path: list[np.ndarray], lift: float = 0.0, turn: float = 0.0, glide: bool = False) -> bool:
         """Move the held rope through the offsets ``path`` (m, in the plane, from where it was
         grasped), ``lift`` m higher on the way, turning the hand by ``turn`` rad about the
         vertical on the last leg, and put it down at the last one: straight down, or with
         ``glide`` on along the last leg as far again as it is high (the rope it trails is laid
         down taut instead of falling in a curl).  The controller watches the grasp sensor on the
         way and stops where the rope slipped out (False), not to sweep the empty fingers through it."""
-        start = self.controller.pos_cmd.copy()
+        start, speed = self.controller.pos_cmd.copy(), self.motion.carry_speed
         ok = True
         if self.faults.strike("slip"):  # the rope slips out of the fingers part way along the first leg
             path = [self.faults.slip_at() * np.asarray(path[0], dtype=float), *path]
@@ -141,4 +164,4 @@ class ArmWorld(RopeWorld):
         """Open the hand and rise clear of the rope."""
         self.hand.release()
         self.controller.hold(0.1)
-        self.controller.lift(SAFE, speed=0.2)
+        self.controller.lift(self.motion.safe, speed=self.motion.rise_speed)

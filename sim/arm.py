@@ -559,10 +559,16 @@ class ArmController:
         grasp_z: float = 0.003,
         safe_height: float = 0.08,
         speed: float = 0.1,
+        descent_speed: float | None = None,
+        turn_speed: float = 0.8,
+        slow_height: float | None = None,
     ) -> bool:
         """Go above ``grasp_xy`` at ``safe_height``, turned so that the rope tangent ``yaw`` runs
         between the pads, and descend vertically to ``grasp_z`` (the rope centre: one radius on a
-        bare table).  The whole arm stays above the hand: the rope is approached from the front.
+        bare table), at ``descent_speed`` (half ``speed`` if None) over the last ``slow_height``
+        m (all the way if None) and at ``speed`` above that.  The fingers turn at ``turn_speed``
+        (rad/s) on the way.  The whole arm stays above the hand: the rope is approached from the
+        front.
 
         The fingers are symmetric, so of ``yaw + k pi`` the one that unwinds the flange roll is used.
         """
@@ -571,8 +577,10 @@ class ArmController:
         above = np.array([x, y, grasp_z + safe_height])
         if self.pos_cmd[2] < above[2]:  # leave the table vertically first
             self.move_to([*self.pos_cmd[:2], above[2]], speed=speed)
-        self.move_to(above, yaw, speed=speed)
-        return self.move_to([x, y, grasp_z], speed=speed / 2)
+        self.move_to(above, yaw, speed=speed, turn_speed=turn_speed)
+        if slow_height is not None and slow_height < safe_height:
+            self.move_to([x, y, grasp_z + slow_height], speed=speed)
+        return self.move_to([x, y, grasp_z], speed=speed / 2 if descent_speed is None else descent_speed)
 
     def _unwound_yaw(self, xy: np.ndarray, yaw: float) -> float:
         """Of ``yaw + k pi``, the finger yaw at ``xy`` leaving the last joint nearest mid-range.
