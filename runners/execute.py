@@ -267,6 +267,12 @@ class Runner:
             return corrections.bring_into_view(self.hand, now, self.world.camera)
         if now.touching and now.state is not None and self.reached(now.state):
             return corrections.part_tip(self.hand, end, now)
+        if step.end is None and clear.passage_arcs:
+            # A strand slid across others (UO_II, AO_III) leaves the free end where it lay: a
+            # three-branch junction is then most likely that end against a strand beyond its last
+            # crossing.  The slide is not made again from the last clear view (the strand has moved).
+            last = clear.passage_arcs[-1] if end == "right" else clear.passage_arcs[0]
+            return corrections.free_end(self.hand, end, last, clear, now, 0.0) if unclear % 2 == 1 else 0
         if unclear % 2 == 1 and (crossing := technique.end_crossing(step, state, clear)) is not None:
             return corrections.free_end(self.hand, end, crossing, clear, now, pulled)
         if put is not None:

@@ -22,7 +22,7 @@ class Motion:
     fast through free space, where it only costs time (docs/runner.md, session 21)."""
 
     safe: float = 0.06  # m above the rope for moves between grasps
-    transit_speed: float = 0.8  # m/s to above a grasp point, the hand clear of the rope (a UR5e tops 1 m/s)
+    transit_speed: float = 0.8  # m/s to above a grasp point, the hand clear of the rope (a UR5e: about 1 m/s)
     transit_turn: float = 3.0  # rad/s the fingers turn on the way there, to lie along the rope
     descent_speed: float = 0.125  # m/s down onto the rope: the pads must not knock it away
     slow_height: float = 0.02  # m above the grasp height from which the hand comes down at descent_speed

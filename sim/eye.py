@@ -446,6 +446,7 @@ class View:
     depth: np.ndarray
     camera: Camera
     width: float  # rope width in pixels, measured from the mask
+    rope: np.ndarray | None = None  # the rope mask the skeleton was taken from
 
     def table_xy(self, row_col: np.ndarray) -> np.ndarray:
         return self.camera.to_table(row_col[1], row_col[0], self.camera.position[2])[:2]
@@ -488,6 +489,38 @@ def only_touching(view: View, graph: SkeletonGraph, junction: int) -> bool:
     return max(heights) - low < MIN_HEIGHT_GAP and top < TOUCH_HEIGHT * low
 
 
+# Rope widths past a T's centre, across its strand from the stem, where a tip gone through would
+# show; how far (rope widths) from every skeleton strand rope there must lie to be that tip; and how
+# far to either side of it (rope widths) the table must be bare for it to be one stub.
+BEYOND = (1.0, 2.0)
+OFF_STRANDS = 0.9
+STUB_SIDE = 1.2
+
+
+def tip_beyond(view: View, graph: SkeletonGraph, junction: int, stem: tuple[int, int]) -> bool:
+    """A stub of rope lies on the far side of the strand, in line with the stem, that no skeleton
+    strand explains: the tip went on under (or over) the strand, and only its stub, too short for
+    the skeleton, shows.  A tip that touches the strand leaves the table bare there.  A stub is one
+    rope wide with bare table beside it; rope there too is strands pressed into one blob, whose
+    skeleton is sparse.  (Across a shallow T the far side lies on the strand itself.)"""
+    if view.rope is None:
+        return False
+    x, y = port_direction(graph, stem, 1.5 * view.width)  # away from the junction, x right, y up
+    across = view.width * np.array([y, -x])  # one rope width across the strand, in (row, col)
+    side = STUB_SIDE * view.width * np.array([x, y])  # along the strand, in (row, col)
+    probes = graph.junctions[junction].centre + np.outer(np.linspace(*BEYOND, 5), across)
+    skeleton = np.vstack([st.path for st in graph.strands])
+
+    def rope(point: np.ndarray) -> bool:
+        r, c = np.round(point).astype(int)
+        return bool(0 <= r < view.rope.shape[0] and 0 <= c < view.rope.shape[1] and view.rope[r, c])
+
+    def stub(probe: np.ndarray) -> bool:
+        return rope(probe) and not rope(probe + side) and not rope(probe - side)
+
+    return any(stub(p) and np.hypot(*(skeleton - p).T).min() > OFF_STRANDS * view.width for p in probes)
+
+
 def loose_ends(graph: SkeletonGraph) -> int:
     """Strand sides that end in no junction: rope ends (two, if the rope is seen whole)."""
     return sum(end is None for s in graph.strands for end in s.ends)
@@ -517,6 +550,8 @@ def free_touching_ends(
     strands, used = list(graph.strands), set()
     for straight, j, (k, side) in sorted(candidates)[: wanted * 3]:
         if j in used or straight > -0.5 or len(used) >= wanted or not only_touching(view, graph, j):
+            continue
+        if tip_beyond(view, graph, j, (k, side)):
             continue
         used.add(j)
         ends = list(strands[k].ends)
@@ -713,7 +748,7 @@ def rope_graph(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> RopeGraph:
     rope, clamp = find_rope(rgb, camera.position[2] - depth)
     skeleton = skeletonize(rope)
     width = float(rope.sum()) / max(int(skeleton.sum()), 1)
-    view = View(depth, camera, width)
+    view = View(depth, camera, width, rope)
     seen_length = float(skeleton.sum()) * camera.metres_per_pixel
     if seen_length < MIN_ROPE_LENGTH:
         raise Ambiguous(

@@ -144,7 +144,11 @@ def _tee_stories(
     found = tees(graph)
     if len(found) > MAX_TEES:
         return
-    options = [[Story(j, s, False) for s in stems(graph, j, view)] + [None] for j in found]
+    # A stem whose tip shows beyond the strand went through it: it cannot merely touch.
+    options = [
+        [Story(j, s, False) for s in stems(graph, j, view) if not eye.tip_beyond(view, graph, j, s)] + [None]
+        for j in found
+    ]
     for touching in itertools.product(*options):
         touches = [story for story in touching if story is not None]
         touched = _touch(graph, touches, view.width) if touches else graph

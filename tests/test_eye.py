@@ -16,7 +16,7 @@ pytest.importorskip("mujoco")
 pytest.importorskip("cv2")
 
 from knotasp.sim import eye  # noqa: E402
-from knotasp.sim.hypotheses import neighbours, read_with_candidates, readings  # noqa: E402
+from knotasp.sim.hypotheses import neighbours, read_with_candidates, readings, stems, tees  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
 from knotasp.sim.world import RopeWorld, WorldParams, load_frame, recording  # noqa: E402
 
@@ -106,6 +106,21 @@ def test_a_tip_just_under_a_strand_cannot_be_decided_and_stays_unsure() -> None:
     # With only one of the two stories expected, that one is taken.
     alone = read_with_candidates(rgb, depth, camera, [previous])
     assert alone.state is not None and alone.state.relabelled() == truth.relabelled()
+
+
+def test_a_tip_whose_stub_shows_beyond_the_strand_is_not_read_as_touching_it() -> None:
+    # The last kink of an overhand ravel, 1u- 1l-: the right end has gone under the strand
+    # and 1.5 cm of it shows on the far side, too short for the skeleton, which sees a T. The
+    # story "the end touches the strand" would make it the straight rope, which the runner
+    # expects one move on: rope beyond the strand refutes it, and as the depth at the
+    # crossing cannot be read either, the eye stays unsure rather than report the goal.
+    rgb, depth, camera, truth, previous = frame("overhand-s1-0071.npz")
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.THREE_BRANCH
+    seen = eye.rope_graph(rgb, depth, camera)
+    (tee,) = tees(seen.graph)
+    assert any(eye.tip_beyond(seen.view, seen.graph, tee, stem) for stem in stems(seen.graph, tee, seen.view))
+    assert parse_state("E_l-E_r").relabelled() not in readings(rgb, depth, camera).states
+    assert read_with_candidates(rgb, depth, camera, expected(previous)).state is None
 
 
 def test_the_eye_says_what_and_where_it_is_unsure_of() -> None:

@@ -32,4 +32,4 @@ class SlideStrand(Technique):
         m = m if m @ gap >= 0 else -m  # across the held strand, towards the target
         upper = grasp.part == "upper" or (grasp.part is None and state.passages[max(first, 0)].part == "u")
         reach = abs(float(m @ gap)) + p.slide_beyond + p.increment * attempt.done
-        return Move(at, [reach * m], lift=p.slide_lift if upper else 0.0, glide=upper, whole=True)
+        return Move(at, [reach * m], lift=p.slide_lift if upper else 0.0, glide=upper)
