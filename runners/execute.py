@@ -111,8 +111,11 @@ class Runner:
     def __post_init__(self) -> None:
         self.context = Context(self.params, self.goal, self.world.camera, self.say, self.dividing)
         self.hand = Manipulator(self.world, self.params, lambda caption: self.look(caption, attempts=1), self.say)
-        model = ModelRope(self.world.params, self.params, self.world.camera) if self.params.rollouts else None
-        self.foresight = Foresight(model, self.steps_left, self.say) if model is not None else None
+        self.foresight = None
+        if self.params.rollouts:  # the model's hand carries at the arm's carrying speed
+            world = self.world
+            model = ModelRope(world.params, self.params, world.camera, world.motion.carry_speed)
+            self.foresight = Foresight(model, self.steps_left, self.say)
 
     # --- looking ---------------------------------------------------------------------------
 

@@ -59,12 +59,14 @@ class Rollout:
 class ModelRope:
     """A nominal rope of the rig's length, with a kinematic hand, for trying moves on."""
 
-    def __init__(self, rig: WorldParams, params: RunnerParams, camera: Camera) -> None:
-        # The rig knows its rope's length, thickness and vertices, not its stiffness or friction.
+    def __init__(self, rig: WorldParams, params: RunnerParams, camera: Camera, speed: float) -> None:
+        # The rig knows its rope's length, thickness and vertices, not its stiffness or friction;
+        # its hand carries at ``speed`` (m/s), the arm's carrying speed (``rig.Motion``).
         nominal = WorldParams()
         self.world_params = replace(nominal, length=rig.length, radius=rig.radius, vertices=rig.vertices)
         self.params = params
         self.camera = camera
+        self.speed = speed
         free = range(2, rig.vertices)  # vertices 0 and 1 are pinned in the clamp
         hand = f'<body name="{HAND}" mocap="true" pos="0 0 0.5"/>'
         equality = "".join(
@@ -150,7 +152,7 @@ class ModelRope:
         w = self.world
         quat = w.data.mocap_quat[self.hand_mocap].copy()
         yaw0 = 2.0 * float(np.arctan2(quat[3], quat[0]))
-        steps = max(1, int(np.ceil(np.linalg.norm(goal - start) / self.params.model_speed / w.params.timestep)))
+        steps = max(1, int(np.ceil(np.linalg.norm(goal - start) / self.speed / w.params.timestep)))
         for k in range(1, steps + 1):
             w.data.mocap_pos[self.hand_mocap] = start + (goal - start) * k / steps
             yaw = yaw0 + turn * k / steps

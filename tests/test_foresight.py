@@ -38,7 +38,7 @@ def laid_runner(state, seed: int) -> Runner:
 def test_the_model_rope_is_laid_in_the_state_seen() -> None:
     runner = laid_runner(TWO_CROSSINGS, SEED)
     obs = runner.clear_look("start")
-    model = ModelRope(runner.world.params, PARAMS, runner.world.camera)
+    model = ModelRope(runner.world.params, PARAMS, runner.world.camera, runner.world.motion.carry_speed)
     model.lay(obs)
     assert obs.state == TWO_CROSSINGS.relabelled()
     assert true_state(model.world.vertices()) == obs.state
