@@ -77,11 +77,23 @@ def rate(text: str) -> float:
     return value
 
 
-def add_fault_options(parser: argparse.ArgumentParser) -> None:
+def runner_setting(text: str) -> tuple[str, float | int | bool]:
+    from knotasp.runners.params import parse_setting  # a dataclass module: no simulator import
+
+    try:
+        return parse_setting(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def add_runner_options(parser: argparse.ArgumentParser) -> None:
+    """``--faults``, ``--fault-rate`` and ``--set``: what the hand meets and how the runner is tuned."""
     parser.add_argument("--faults", type=fault_kinds, default=(), metavar="KINDS",
                         help=f"inject hardware faults (comma-separated: {','.join(FAULT_KINDS)})")  # fmt: skip
     parser.add_argument("--fault-rate", type=rate, default=1.0, metavar="R",
                         help="expected faults of each kind per plan step (default 1)")  # fmt: skip
+    parser.add_argument("--set", type=runner_setting, action="append", default=[], metavar="NAME=VALUE",
+                        help="set a runner parameter (runners/params.py), e.g. --set pull_most=0.05")  # fmt: skip
 
 
 def output(path: str | None, suffixes: tuple[str, ...], what: str) -> None:
@@ -155,7 +167,7 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     simulate.add_argument("--video", metavar="FILE", help="save the camera view as .mp4 or .gif")
     simulate.add_argument("--json", action="store_true", help="print one JSON object")
     simulate.add_argument("--max-wall", type=seconds, metavar="SECONDS", help="stop the run after this long")
-    add_fault_options(simulate)
+    add_runner_options(simulate)
     trials = sub.add_parser("trials", help="success rates of simulated demos over seeded random ropes")
     trials.add_argument("mode", choices=MODES, help="the demo")
     trials.add_argument("knot", help="knot to ravel or tie (library name or state); comma-separated for several")
@@ -170,7 +182,7 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     trials.add_argument("--plot", metavar="FILE", help="success rate per knot with its 95%% interval (.png/.svg)")
     trials.add_argument("--videos", metavar="DIR", help="save every trial's camera view in DIR")
     trials.add_argument("--max-wall", type=seconds, metavar="SECONDS", help="stop (and fail) a trial after this long")
-    add_fault_options(trials)
+    add_runner_options(trials)
 
 
 def run_draw(args: argparse.Namespace) -> int:
@@ -232,6 +244,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         )
     simulator()
     from knotasp.runners.demos import simulate
+    from knotasp.runners.params import with_settings
 
     def show(message: str) -> None:  # progress on stderr, one line per event (stdout holds the report)
         print(message, file=sys.stderr, flush=True)
@@ -239,6 +252,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     report = simulate(
         args.mode, state, args.fix_left, args.seed, args.video, show, ops=ops, fix_right=args.fix_right,
         max_wall=args.max_wall, faults=args.faults, fault_rate=args.fault_rate, goal=goal,
+        runner_params=with_settings(tuple(args.set)),
     )  # fmt: skip
     if args.json:
         print(json.dumps(report, indent=1))
@@ -293,7 +307,8 @@ def run_trials(args: argparse.Namespace) -> int:
 
     seeds = range(args.first_seed, args.first_seed + args.trials)
     specs = [TrialSpec(args.mode, k, s, video_dir=args.videos, max_wall=args.max_wall, faults=args.faults,
-                       fault_rate=args.fault_rate, goal=args.goal) for k in knots for s in seeds]  # fmt: skip
+                       fault_rate=args.fault_rate, goal=args.goal, settings=tuple(args.set))
+             for k in knots for s in seeds]  # fmt: skip
     log = TrialLog(args.json, args.csv)
     status = 0
     try:

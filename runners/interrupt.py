@@ -13,6 +13,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 EXIT_STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + the signal's number, as shells report it
+_worker = False  # this process runs trials for a parent, which acts on the interrupts (as_worker)
 
 
 class Stopped(BaseException):
@@ -31,9 +32,10 @@ class Stopped(BaseException):
 def stoppable(max_wall: float | None = None) -> Iterator[None]:
     """Within the block, SIGINT and SIGTERM and, after ``max_wall`` seconds, SIGALRM raise ``Stopped``.
 
-    A process that finds SIGINT ignored (a trial worker, whose parent acts on Ctrl-C) keeps both
-    interrupts as they are and is bounded only in time.  Signals reach the main thread only;
-    elsewhere (a Ray task on a thread) the block runs unguarded.
+    A trial worker (:func:`as_worker`) keeps both interrupts as they are and is bounded only in
+    time: its parent acts on them.  A run whose shell started it with SIGINT ignored (a
+    background job) keeps it ignored, and still reports on SIGTERM.  Signals reach the main
+    thread only; elsewhere (a Ray task on a thread) the block runs unguarded.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -43,8 +45,9 @@ def stoppable(max_wall: float | None = None) -> Iterator[None]:
         reason = f"--max-wall {max_wall:g} s reached" if signum == signal.SIGALRM else signal.Signals(signum).name
         raise Stopped(signum, reason)
 
-    worker = signal.getsignal(signal.SIGINT) == signal.SIG_IGN
-    handled = (signal.SIGALRM,) if worker else (signal.SIGINT, signal.SIGTERM, signal.SIGALRM)
+    ignored = signal.getsignal(signal.SIGINT) == signal.SIG_IGN  # a background job's Ctrl-C: kept ignored
+    interrupts = (signal.SIGTERM,) if ignored else (signal.SIGINT, signal.SIGTERM)
+    handled = (signal.SIGALRM,) if _worker else (*interrupts, signal.SIGALRM)
     before = {s: signal.signal(s, stop) for s in handled}
     if max_wall:
         signal.setitimer(signal.ITIMER_REAL, max_wall)
@@ -56,8 +59,15 @@ def stoppable(max_wall: float | None = None) -> Iterator[None]:
             signal.signal(s, handler)
 
 
+def as_worker() -> None:
+    """Mark this process a trial worker: from now on :func:`stoppable` only bounds its time."""
+    global _worker
+    _worker = True
+
+
 def ignore_interrupts() -> None:
     """For worker processes: Ctrl-C reaches the whole process group, and only the parent should act on it;
     SIGTERM (the parent ending a worker) ends it quietly, whatever handler the fork copied."""
+    as_worker()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, fields, replace
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,7 @@ class RunnerParams:
 
     # --- UO_IV: an end taken out of its crossing -----------------------------------------------
     increment: float = 0.02  # m per increment: small enough not to overshoot the next state
+    pull_most: float = 0.02  # m a down-end is pulled back by at a time (less where less of it is left)
     near: float = 0.03  # m from a crossing at which the rope is held: the 2.4 cm pads must miss the other strand
     pulls: int = 12  # increments of pulling a down-end before lifting the end instead
     square_angle: float = 50.0  # degrees: a pulled down-end whose crossing is shallower is squared up first
@@ -93,3 +95,33 @@ class RunnerParams:
 
 
 PARAMS = RunnerParams()
+
+
+Setting = tuple[str, float | int | bool]  # one field of RunnerParams set to a value
+
+
+def parse_setting(text: str) -> Setting:
+    """``NAME=VALUE`` for a field of :class:`RunnerParams`, the value read as the field's type;
+    ValueError (one line) for an unknown field or a value of the wrong kind."""
+    name, equals, value = (part.strip() for part in text.partition("="))
+    kinds = {f.name: type(getattr(PARAMS, f.name)) for f in fields(RunnerParams)}
+    if not equals or name not in kinds:
+        raise ValueError(f"{text!r} is not NAME=VALUE for a runner parameter (runners/params.py), e.g. pull_most=0.05")
+    kind = kinds[name]
+    try:
+        if kind is bool:
+            if value.lower() not in ("true", "false"):
+                raise ValueError
+            return name, value.lower() == "true"
+        number = kind(value)
+    except ValueError:
+        wanted = {bool: "true or false", int: "a whole number"}.get(kind, "a number")
+        raise ValueError(f"{name} is {wanted}, got {value!r}") from None
+    if not math.isfinite(number) or number < 0:
+        raise ValueError(f"{name} is a finite number of at least 0, got {value!r}")
+    return name, number
+
+
+def with_settings(settings: tuple[Setting, ...], base: RunnerParams = PARAMS) -> RunnerParams:
+    """``base`` with the fields ``settings`` name set to their values."""
+    return replace(base, **dict(settings))

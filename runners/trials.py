@@ -24,7 +24,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from knotasp.runners.demos import StartVariation
 from knotasp.runners.faults import KINDS
-from knotasp.runners.interrupt import ignore_interrupts
+from knotasp.runners.interrupt import as_worker, ignore_interrupts
+from knotasp.runners.params import Setting, with_settings
 from knotasp.sim.world import WorldParams
 
 HELD_OUT = range(1000, 1020)  # seeds never developed on
@@ -45,6 +46,7 @@ class TrialSpec:
     faults: tuple[str, ...] = ()  # hardware faults injected (runners/faults.py)
     fault_rate: float = 1.0  # expected faults of each kind per plan step
     goal: str | None = None  # what a convert makes of ``knot``
+    settings: tuple[Setting, ...] = ()  # runner parameters set for this trial (RunnerParams fields)
 
     @property
     def name(self) -> str:
@@ -107,12 +109,14 @@ def _identity(spec: TrialSpec) -> dict:
         "friction": params.friction,
         "table_friction": params.table_friction,
         "length": params.length,
+        "settings": dict(spec.settings),
     }
 
 
 def run_trial(spec: TrialSpec) -> dict:
     """Run one trial; never raises: a crash is a failed trial with its reason."""
     os.environ.setdefault("MUJOCO_GL", "egl")
+    as_worker()  # a local process or a Ray task: the interrupts are the parent's to act on
     from knotasp.runners.demos import simulate
 
     from knotasp.examples import resolve_state
@@ -130,6 +134,7 @@ def run_trial(spec: TrialSpec) -> dict:
             faults=spec.faults,
             fault_rate=spec.fault_rate,
             goal=resolve_state(spec.goal) if spec.goal is not None else None,
+            runner_params=with_settings(spec.settings),
         )
     except Exception as error:  # noqa: BLE001 - any crash of the world or the runner fails this trial only
         return failed(spec, f"{type(error).__name__}: {error}")

@@ -115,6 +115,9 @@ def test_no_plan_within_horizon_exits_1(capsys):
         (["solve", "--identity", "mirror"], "invalid choice: 'mirror'"),
         (["fly"], "invalid choice: 'fly'"),
         (["solve", "--dot", "/nonexistent/dir/x.dot"], "/nonexistent/dir/x.dot"),
+        (["simulate", "ravel", "overhand", "--set", "pull_mos=1"], "not NAME=VALUE for a runner parameter"),
+        (["trials", "ravel", "overhand", "--set", "max_steps=2.5"], "max_steps is a whole number, got '2.5'"),
+        (["trials", "tie", "fig7", "--set", "pull_most=-1"], "pull_most is a finite number of at least 0"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, args, words):

@@ -37,6 +37,18 @@ def test_ray_and_local_processes_give_the_same_trials(tmp_path, capsys, monkeypa
     assert "tie fig7: " in capsys.readouterr().out
 
 
+def test_a_runner_parameter_set_on_the_command_line_reaches_the_trials_runner(tmp_path, capsys) -> None:
+    """``--set max_steps=0``: the runner looks at the laid knot and stops before its first step."""
+    pytest.importorskip("mujoco")
+    report = tmp_path / "trials.json"
+    args = ["trials", "ravel", "overhand", "--trials", "1", "--workers", "1", "--set", "max_steps=0"]
+    assert main([*args, "--json", str(report)]) == 0
+    (trial,) = json.loads(report.read_text())["trials"]
+    assert trial["settings"] == {"max_steps": 0}
+    assert trial["message"] == "stopped after 0 steps" and trial["steps"] == [] and not trial["success"]
+    assert "ravel overhand: 0/1" in capsys.readouterr().out
+
+
 def test_a_trial_start_is_bent_turned_and_moved_but_keeps_its_state() -> None:
     from knotasp.runners.demos import placed
     from knotasp.runners.trials import TRIAL_START, trial_params

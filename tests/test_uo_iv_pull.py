@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -21,12 +23,12 @@ KINK = resolve_state("1u- 1l-")
 SHALLOW = np.radians(30.0)  # the loop comes back into the crossing 30 degrees off the upper strand
 
 
-def kink_view(angle: float) -> Observation:
+def kink_view(angle: float, end: float = 0.3) -> Observation:
     """A kink seen from above: E_l along +x to the crossing at the origin, a loop above it, and the
-    end leaving the crossing ``angle`` rad below the upper strand's line, 0.3 m long."""
+    end leaving the crossing ``angle`` rad below the upper strand's line, ``end`` m long."""
     d = np.array([np.cos(angle), -np.sin(angle)])
     loop = [(0.1, 0.0), (0.14, 0.06), (0.05, 0.1), tuple(-0.06 * d + [0.0, 0.0])]
-    line = np.array([(-0.1, 0.0), (0.0, 0.0), *loop, (0.0, 0.0), tuple(0.3 * d)])
+    line = np.array([(-0.1, 0.0), (0.0, 0.0), *loop, (0.0, 0.0), tuple(end * d)])
     lengths = np.linalg.norm(np.diff(line, axis=0), axis=1)
     arcs = np.concatenate([[0.0], np.cumsum(lengths)])
     return Observation(KINK, (), line, (float(arcs[1]), float(arcs[-2])), np.zeros(len(line)))
@@ -60,7 +62,7 @@ def test_squaring_up_moves_the_ends_piece_past_square_across_the_other_strand() 
     [(30, 0, False, False), (30, 3, False, True), (80, 3, False, False), (30, 3, True, False)],
 )
 def test_a_kink_is_pulled_or_squared_up_and_nothing_else(angle: float, done: int, stale: bool, squared: bool) -> None:
-    """A kink has one move at a time (nothing for foresight to choose): the 2 cm pull from behind
+    """A kink has one move at a time (nothing for foresight to choose): the pull from behind
     the crossing, or, once pulls have made the crossing shallow and the view is fresh, the squaring-up."""
     obs = kink_view(np.radians(angle))
     technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
@@ -70,4 +72,15 @@ def test_a_kink_is_pulled_or_squared_up_and_nothing_else(angle: float, done: int
     if squared:
         assert move.at > obs.passage_arcs[1]  # held on the end's piece, past the crossing
     else:
-        assert move.at < obs.passage_arcs[1] and move.length == pytest.approx(PARAMS.increment)
+        assert move.at < obs.passage_arcs[1] and move.length == pytest.approx(PARAMS.pull_most)
+
+
+@pytest.mark.parametrize("end", [0.3, 0.01])
+def test_a_pull_is_pull_most_long_or_just_what_draws_the_tip_out(end: float) -> None:
+    """A pull is ``pull_most`` long (5 cm here), but no longer than what brings the tip back to
+    where the rope is held, ``near`` behind the crossing."""
+    params = replace(PARAMS, pull_most=0.05)
+    obs = kink_view(np.radians(80), end)
+    technique = UncrossEnd(Context(params, resolve_state("E_l-E_r"), None, lambda _: None))
+    (move,) = technique.candidates(kink_step(), KINK, obs, Attempt(1))
+    assert move.length == pytest.approx(0.05 if end == 0.3 else end + params.near)

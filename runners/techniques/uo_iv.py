@@ -19,14 +19,20 @@ def terminal(step: Step, state: State) -> int:
 class UncrossEnd(Technique):
     """Up-end (the terminal segment on top): the planner's ALONG grasp, the end carried back over
     the crossing in one move.  Down-end: held just behind the crossing and pulled back along its
-    axis in increments (not the planner's grasp: carried ACROSS, the upper strand drags the whole
+    axis in pulls (not the planner's grasp: carried ACROSS, the upper strand drags the whole
     knot), the crossing squared up again whenever the pulls have closed it; a kink's end the same
-    way, in increments alone."""
+    way, in pulls alone."""
 
     def remaining(self, step: Step, state: State, obs: Observation) -> float:
         """Length (m) of the observed rope from the crossing to the step's end."""
         tip = obs.symbol_arc(len(state) if step.end == "right" else -1)
         return abs(tip - obs.symbol_arc(terminal(step, state)))
+
+    def pull(self, step: Step, state: State, obs: Observation) -> float:
+        """Length (m) of one pull of a down-end from behind its crossing: ``pull_most``, or just
+        what draws the tip out to where the rope is held (what longer pulls gain and cost:
+        docs/runner.md, UO_IV)."""
+        return min(self.params.pull_most, self.remaining(step, state, obs) + self.params.near)
 
     def end_crossing(self, step: Step, state: State, obs: Observation) -> float:
         return obs.symbol_arc(terminal(step, state))
@@ -36,18 +42,19 @@ class UncrossEnd(Technique):
 
     def candidates(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
         """At a step's first move, at every whole carry and where a down-end's pulls have stalled:
-        the usual move, the others of ``_moves`` and the variants of every move longer than an
-        increment (turning or stretching a 2 cm pull decides nothing)."""
+        the usual move, the others of ``_moves`` and the variants of every move longer than a
+        pull (turning or stretching a pull decides nothing)."""
         moves = self._moves(step, state, obs, attempt)
         if len(moves) == 1 and not moves[0].whole:  # a pull or a squaring-up: nothing to choose
             return moves
-        if moves[0].whole and moves[-1].length <= self.params.increment:
+        if moves[0].whole and len(moves) > 1:
             # A stalled down-end is pulled on unless the lifted carry is predicted to gain: the
             # model has called a carry harmless that tangled the end in the world (seeds 11, 17).
             moves = [moves[-1], *moves[:-1]]
         if len(moves) > 1 and attempt.done % self.params.pulls:  # pulling on past a stall: the two alone
             return moves
-        return [*moves, *(v for m in moves if m.length > self.params.increment for v in variants(m, self.params))]
+        pull = self.pull(step, state, obs)
+        return [*moves, *(v for m in moves if m.length > pull for v in variants(m, self.params))]
 
     def _moves(self, step: Step, state: State, obs: Observation, attempt: Attempt) -> list[Move]:
         """The usual next move first.  At a down-end's first move, also the end drawn out in one
@@ -70,15 +77,15 @@ class UncrossEnd(Technique):
             return [carry]
         behind = obs.symbol_arc(previous)
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
-        increment = Move(hold, [-outward * p.increment * obs.tangent(hold, p.tangent_reach)], lift=0.0)
+        pull = Move(hold, [-outward * self.pull(step, state, obs) * obs.tangent(hold, p.tangent_reach)], lift=0.0)
         other = obs.symbol_arc(passage_index(state, step.crossings[0], "u"))
         shallow = obs.crossing_angle(s0, other, p.square_reach) < p.square_angle
         if done and shallow and not attempt.stale and abs(tip - s0) > 2 * p.near:
-            increment = square_up(obs, s0, other, outward, p)  # the pulls closed the crossing: opened first
+            pull = square_up(obs, s0, other, outward, p)  # the pulls closed the crossing: opened first
         if loop:
-            return [increment]  # a kink: pulled through in increments alone (docs/runner.md, UO_IV)
+            return [pull]  # a kink: pulled through alone (docs/runner.md, UO_IV)
         if done >= p.pulls and not attempt.shortening:
-            return [carry, increment]  # the pulls stalled: the end lifted out instead, or pulled on
+            return [carry, pull]  # the pulls stalled: the end lifted out instead, or pulled on
         # The end drawn out in one pull from behind, along its line at the crossing.
         drawn = Move(hold, [-outward * (abs(tip - s0) + p.near) * obs.tangent(s0, p.tangent_reach)], lift=0.0)
-        return [increment, drawn] if done == 0 else [increment]
+        return [pull, drawn] if done == 0 else [pull]
