@@ -14,11 +14,15 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from knotasp.examples import resolve_state
 from knotasp.notation import State
 from knotasp.operations import parse_ops
 from knotasp.usage import UsageError
+
+if TYPE_CHECKING:
+    from knotasp.runners.params import Setting
 
 MODES = ("ravel", "tie", "convert")  # the demos of runners/demos.py
 
@@ -77,7 +81,7 @@ def rate(text: str) -> float:
     return value
 
 
-def runner_setting(text: str) -> tuple[str, float | int | bool]:
+def runner_setting(text: str) -> Setting:
     from knotasp.runners.params import parse_setting  # a dataclass module: no simulator import
 
     try:

@@ -68,6 +68,5 @@ def as_worker() -> None:
 def ignore_interrupts() -> None:
     """For worker processes: Ctrl-C reaches the whole process group, and only the parent should act on it;
     SIGTERM (the parent ending a worker) ends it quietly, whatever handler the fork copied."""
-    as_worker()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
