@@ -14,6 +14,7 @@ verified by construction and once more at the end.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import networkx as nx
@@ -460,6 +461,22 @@ class Frame:
     arc: np.ndarray  # arc length at every point
     passages: np.ndarray  # (n, 2) arc length of the upper and lower passage of each crossing
 
+    # Point-to-point matrices, made once per frame: its forces and its clearance both need them.
+    @cached_property
+    def delta(self) -> np.ndarray:
+        """(k, k, 2) vector from every point to every other."""
+        return self.points[:, None, :] - self.points[None, :, :]
+
+    @cached_property
+    def chord(self) -> np.ndarray:
+        """(k, k) distance in the plane between every two points."""
+        return np.linalg.norm(self.delta, axis=2)
+
+    @cached_property
+    def along(self) -> np.ndarray:
+        """(k, k) distance along the rope between every two points."""
+        return np.abs(self.arc[:, None] - self.arc[None, :])
+
 
 @dataclass(frozen=True)
 class Relaxer:
@@ -487,33 +504,35 @@ class Relaxer:
         apart along the rope, or when the rope folds back between them (a
         tight loop, which must stay open).
         """
-        arc = np.abs(frame.arc[:, None] - frame.arc[None, :])
-        chord = np.linalg.norm(frame.points[:, None, :] - frame.points[None, :, :], axis=2)
+        arc, chord = frame.along, frame.chord
         folded = (arc > 0.5 * self.clearance) & (chord < 0.5 * arc)
         pairs = (arc > 1.6 * self.clearance) | folded
+        if not len(frame.passages):
+            return pairs
         every = frame.passages.ravel()
-        for upper, lower in frame.passages:
-            # Windows shrink where passages crowd, so a small bigon between two crossings
-            # still repels its sides and the two crossings do not merge.
-            a = np.abs(frame.arc - upper) < min(window, 0.45 * _nearest_other(every, upper))
-            b = np.abs(frame.arc - lower) < min(window, 0.45 * _nearest_other(every, lower))
-            pairs &= ~(np.outer(a, b) | np.outer(b, a))
-        return pairs
+        # Windows shrink where passages crowd, so a small bigon between two crossings
+        # still repels its sides and the two crossings do not merge.
+        upper, lower = (
+            np.array([np.abs(frame.arc - at) < min(window, 0.45 * _nearest_other(every, at)) for at in column])
+            for column in frame.passages.T
+        )
+        # A pair is near one crossing when one point is near its upper passage, the other near its lower.
+        near = (upper.T.astype(np.int32) @ lower.astype(np.int32)) > 0
+        return pairs & ~(near | near.T)
 
     def clearance_of(self, frame: Frame) -> float:
         """Smallest strand distance beyond 0.75 clearance of the crossings (where two
         square strands are a clearance apart)."""
         pairs = self.strand_pairs(frame, 0.75 * self.clearance)
-        dist = np.linalg.norm(frame.points[:, None, :] - frame.points[None, :, :], axis=2)
-        return float(dist[pairs].min()) if pairs.any() else float("inf")
+        return float(frame.chord[pairs].min()) if pairs.any() else float("inf")
 
     def repulsion(self, frame: Frame) -> np.ndarray:
         # Long reach, short window at crossings: the knot spreads over the table and
         # crossing arms are pushed square.
         reach = 3.0 * self.clearance
         pairs = self.strand_pairs(frame, 0.5 * self.clearance)
-        delta = frame.points[:, None, :] - frame.points[None, :, :]
-        dist = np.linalg.norm(delta, axis=2) + 1e-12
+        delta = frame.delta
+        dist = frame.chord + 1e-12
         push = np.where(pairs & (dist < reach), ((reach - dist) / reach) ** 2, 0.0)
         return (push[:, :, None] * delta / dist[:, :, None]).sum(axis=1)
 

@@ -11,6 +11,7 @@ from functools import cached_property
 import numpy as np
 
 PARALLEL = 1e-12  # |cross product| below which a line and a piece count as parallel
+BOX_SLACK = 1e-9  # m by which pieces' bounding boxes are widened before they are compared
 
 
 def arc_length(points: np.ndarray) -> np.ndarray:
@@ -29,7 +30,7 @@ def self_crossings(points: np.ndarray) -> list[tuple[float, float, float]]:
     """Every crossing of two non-adjacent pieces as (parameter on the earlier piece, parameter on
     the later one, in index units, and the cross product of their directions)."""
     a, d = points[:-1], np.diff(points, axis=0)
-    i, j = np.triu_indices(len(a), k=2)
+    i, j = _overlapping_pieces(points)
     denom = d[i, 0] * d[j, 1] - d[i, 1] * d[j, 0]
     # Relative, not absolute, parallelism test: the first drawings have tiny segments.
     ok = np.abs(denom) > 1e-9 * np.linalg.norm(d[i], axis=1) * np.linalg.norm(d[j], axis=1)
@@ -39,6 +40,27 @@ def self_crossings(points: np.ndarray) -> list[tuple[float, float, float]]:
     t = (w[:, 0] * d[i, 1] - w[:, 1] * d[i, 0]) / safe
     hit = np.nonzero(ok & (s >= 0) & (s < 1) & (t >= 0) & (t < 1))[0]
     return [(i[k] + s[k], j[k] + t[k], float(denom[k])) for k in hit]
+
+
+def _overlapping_pieces(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs ``i < j - 1`` of pieces whose bounding boxes overlap, in ``np.triu_indices``
+    order: only these can cross.  A sweep over the boxes sorted by their left edge finds them
+    without comparing all pairs; the boxes are widened by a hair so that rounding cannot drop a
+    crossing at a piece's end."""
+    low = np.minimum(points[:-1], points[1:]) - BOX_SLACK
+    high = np.maximum(points[:-1], points[1:]) + BOX_SLACK
+    order = np.argsort(low[:, 0], kind="stable")
+    count = len(order)
+    # Sorted piece k overlaps in x every later sorted piece up to ``last[k]`` (exclusive).
+    last = np.searchsorted(low[order, 0], high[order, 0], side="right")
+    later = np.maximum(last - np.arange(count) - 1, 0)
+    one = np.repeat(np.arange(count), later)
+    other = one + 1 + np.arange(len(one)) - np.repeat(np.cumsum(later) - later, later)
+    i, j = np.minimum(order[one], order[other]), np.maximum(order[one], order[other])
+    keep = (j - i >= 2) & (low[i, 1] <= high[j, 1]) & (low[j, 1] <= high[i, 1])
+    i, j = i[keep], j[keep]
+    first = np.lexsort((j, i))
+    return i[first], j[first]
 
 
 def turned(v: np.ndarray, angle: float) -> np.ndarray:

@@ -496,6 +496,8 @@ BEYOND = (1.0, 2.0)
 OFF_STRANDS = 0.9
 STUB_SIDE = 1.2
 
+CLAMP_LEAD = 2.0  # rope widths over which a rope end is followed on into the clamp, and its direction taken
+
 
 def tip_beyond(view: View, graph: SkeletonGraph, junction: int, stem: tuple[int, int]) -> bool:
     """A stub of rope lies on the far side of the strand, in line with the stem, that no skeleton
@@ -700,9 +702,31 @@ def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View |
     marker = np.argwhere(clamp)
     gaps = [np.hypot(*(marker - graph.leaving((k, side))[0]).T).min() for k, side in loose]
     best = int(np.argmin(gaps))
-    if gaps[best] > 3.0 * width or abs(gaps[0] - gaps[1]) < width:
+    if gaps[best] > 3.0 * width:
         raise Ambiguous(END_UNKNOWN, "cannot tell which rope end is held by the clamp")
-    return loose[best]
+    if abs(gaps[0] - gaps[1]) >= width:
+        return loose[best]
+    # Both ends lie at the clamp (the free end has come to rest beside it): the clamped end is
+    # the one that runs on into the clamp, since the clamp holds the rope along its axis.
+    into = [port for port in loose if _leads_into(graph, port, clamp, width)]
+    if len(into) != 1:
+        raise Ambiguous(END_UNKNOWN, "cannot tell which rope end is held by the clamp")
+    return into[0]
+
+
+def _leads_into(graph: SkeletonGraph, port: tuple[int, int], clamp: np.ndarray, width: float) -> bool:
+    """Whether the rope end at loose ``port``, carried straight on past its tip for up to
+    CLAMP_LEAD widths, meets the clamp (its direction taken over the last CLAMP_LEAD widths)."""
+    path = graph.leaving(port)
+    reach = CLAMP_LEAD * width
+    inner = path[min(len(path) - 1, int(reach))]
+    way = (path[0] - inner).astype(float)
+    if not way.any():
+        return False
+    way /= np.linalg.norm(way)
+    ahead = np.rint(path[0] + np.arange(1.0, reach)[:, None] * way).astype(int)
+    inside = np.all((ahead >= 0) & (ahead < clamp.shape), axis=1)
+    return bool(clamp[ahead[inside, 0], ahead[inside, 1]].any())
 
 
 @dataclass(frozen=True)

@@ -154,3 +154,34 @@ def test_polyline_measures_and_meets_lines() -> None:
     loop = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, -1.0]])
     ((s, t, _),) = self_crossings(loop)
     assert s == pytest.approx(0.5) and t == pytest.approx(3.5)
+
+
+def test_self_crossings_finds_what_comparing_every_pair_of_pieces_finds() -> None:
+    """The sweep over bounding boxes drops no crossing, also where pieces touch or run collinear
+    (coordinates on a grid): the same hits, in the same order, as the test on all pairs."""
+    from knotasp.polyline import self_crossings
+
+    def every_pair(points: np.ndarray) -> list[tuple[float, float, float]]:
+        a, d = points[:-1], np.diff(points, axis=0)
+        found = []
+        for i in range(len(a)):
+            for j in range(i + 2, len(a)):
+                denom = d[i, 0] * d[j, 1] - d[i, 1] * d[j, 0]
+                if abs(denom) <= 1e-9 * np.linalg.norm(d[i]) * np.linalg.norm(d[j]):
+                    continue
+                w = a[j] - a[i]
+                s = (w[0] * d[j, 1] - w[1] * d[j, 0]) / denom
+                t = (w[0] * d[i, 1] - w[1] * d[i, 0]) / denom
+                if 0 <= s < 1 and 0 <= t < 1:
+                    found.append((i + s, j + t, float(denom)))
+        return found
+
+    rng = np.random.default_rng(0)
+    for n in (3, 10, 60):
+        for grid in (None, 0.5):
+            walk = np.cumsum(rng.normal(size=(n, 2)), axis=0)
+            points = walk if grid is None else np.round(walk / grid) * grid
+            expected, found = every_pair(points), self_crossings(points)
+            assert len(found) == len(expected)
+            assert all(f == pytest.approx(e) for f, e in zip(found, expected))
+            assert n < 60 or expected  # the long walks do cross

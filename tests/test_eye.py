@@ -123,6 +123,23 @@ def test_a_tip_whose_stub_shows_beyond_the_strand_is_not_read_as_touching_it() -
     assert read_with_candidates(rgb, depth, camera, expected(previous)).state is None
 
 
+def test_a_free_end_beside_the_clamp_is_told_from_the_clamped_end_by_which_runs_into_it() -> None:
+    # The start of a figure-eight trial (seed 3): the right end has come to rest beside the
+    # clamp, its tip as near the clamp's marker as the clamped end's, whose skeleton stops short
+    # of the marker. The clamped end runs on into the clamp; the free one points away from it.
+    rgb, depth, camera, truth, _ = frame("figure-eight-s3-start.npz")
+    seen = eye.rope_graph(rgb, depth, camera)
+    graph, clamp, width = seen.graph, seen.clamp, seen.view.width
+    ends = [(k, side) for k, strand in enumerate(graph.strands) for side in (0, 1) if strand.ends[side] is None]
+    marker = np.argwhere(clamp)
+    gaps = [np.hypot(*(marker - graph.leaving(port)[0]).T).min() for port in ends]
+    assert abs(gaps[0] - gaps[1]) < width  # nearness alone cannot tell them apart
+    into = [port for port in ends if eye._leads_into(graph, port, clamp, width)]
+    assert len(into) == 1 and eye.left_end(graph, clamp, width) == into[0]
+    read = eye.perceive(rgb, depth, camera)
+    assert read.state is not None and read.state.relabelled() == truth.relabelled()
+
+
 def test_the_eye_says_what_and_where_it_is_unsure_of() -> None:
     rgb, depth, camera, _, _ = frame("overhand-s1-0014.npz")
     seen = eye.perceive(rgb, depth, camera)
