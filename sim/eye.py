@@ -708,15 +708,16 @@ def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View |
         return loose[best]
     # Both ends lie at the clamp (the free end has come to rest beside it): the clamped end is
     # the one that runs on into the clamp, since the clamp holds the rope along its axis.
-    into = [port for port in loose if _leads_into(graph, port, clamp, width)]
+    into = [port for port in loose if leads_into_clamp(graph, port, clamp, width)]
     if len(into) != 1:
         raise Ambiguous(END_UNKNOWN, "cannot tell which rope end is held by the clamp")
     return into[0]
 
 
-def _leads_into(graph: SkeletonGraph, port: tuple[int, int], clamp: np.ndarray, width: float) -> bool:
+def leads_into_clamp(graph: SkeletonGraph, port: tuple[int, int], clamp: np.ndarray, width: float) -> bool:
     """Whether the rope end at loose ``port``, carried straight on past its tip for up to
-    CLAMP_LEAD widths, meets the clamp (its direction taken over the last CLAMP_LEAD widths)."""
+    CLAMP_LEAD rope widths, meets the clamp mask; its direction is taken over its last
+    CLAMP_LEAD widths of skeleton (counted in pixels)."""
     path = graph.leaving(port)
     reach = CLAMP_LEAD * width
     inner = path[min(len(path) - 1, int(reach))]

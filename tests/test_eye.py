@@ -134,7 +134,7 @@ def test_a_free_end_beside_the_clamp_is_told_from_the_clamped_end_by_which_runs_
     marker = np.argwhere(clamp)
     gaps = [np.hypot(*(marker - graph.leaving(port)[0]).T).min() for port in ends]
     assert abs(gaps[0] - gaps[1]) < width  # nearness alone cannot tell them apart
-    into = [port for port in ends if eye._leads_into(graph, port, clamp, width)]
+    into = [port for port in ends if eye.leads_into_clamp(graph, port, clamp, width)]
     assert len(into) == 1 and eye.left_end(graph, clamp, width) == into[0]
     read = eye.perceive(rgb, depth, camera)
     assert read.state is not None and read.state.relabelled() == truth.relabelled()
