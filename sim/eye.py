@@ -135,8 +135,8 @@ class SkeletonGraph:
     junctions: list[Junction]
     strands: list[Strand]
 
-    def ports(self, junction: int) -> list[tuple[int, int]]:
-        """(strand, side) pairs that meet ``junction``; side 0 is the start of the path."""
+    def ports(self, junction: int | None) -> list[tuple[int, int]]:
+        """(strand, side) pairs that meet ``junction`` (None: the loose ends); side 0 is the start of the path."""
         return [(k, side) for k, s in enumerate(self.strands) for side in (0, 1) if s.ends[side] == junction]
 
     def leaving(self, port: tuple[int, int]) -> np.ndarray:
@@ -690,7 +690,7 @@ def find_rope(rgb: np.ndarray, heights: np.ndarray | None = None) -> tuple[np.nd
 def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View | None = None) -> tuple[int, int]:
     """E_l: the loose end (strand and side) next to the clamp.  The side matters when one
     strand has both loose ends (no crossing): the walk must start at the clamped one."""
-    loose = [(k, side) for k, s in enumerate(graph.strands) for side in (0, 1) if s.ends[side] is None]
+    loose = graph.ports(None)
     if len(loose) != 2:
         ends = [graph.leaving(port)[0] for port in loose[:6]]
         where = ", ".join(view.where(p) if view else f"pixel {p[::-1]}" for p in ends)
@@ -699,8 +699,7 @@ def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View |
             f"the skeleton has {len(loose)} loose ends, not the rope's 2 (hidden, broken or touching rope): {where}",
             view.table_xy(ends[0]) if view and ends else None,
         )
-    marker = np.argwhere(clamp)
-    gaps = [np.hypot(*(marker - graph.leaving((k, side))[0]).T).min() for k, side in loose]
+    gaps = clamp_gaps(graph, loose, clamp)
     best = int(np.argmin(gaps))
     if gaps[best] > 3.0 * width:
         raise Ambiguous(END_UNKNOWN, "cannot tell which rope end is held by the clamp")
@@ -714,18 +713,22 @@ def left_end(graph: SkeletonGraph, clamp: np.ndarray, width: float, view: View |
     return into[0]
 
 
+def clamp_gaps(graph: SkeletonGraph, ports: list[tuple[int, int]], clamp: np.ndarray) -> list[float]:
+    """Distance (px) from the rope end at each loose port to the nearest pixel of the clamp's marker."""
+    marker = np.argwhere(clamp)
+    return [float(np.hypot(*(marker - graph.leaving(port)[0]).T).min()) for port in ports]
+
+
 def leads_into_clamp(graph: SkeletonGraph, port: tuple[int, int], clamp: np.ndarray, width: float) -> bool:
     """Whether the rope end at loose ``port``, carried straight on past its tip for up to
     CLAMP_LEAD rope widths, meets the clamp mask; its direction is taken over its last
-    CLAMP_LEAD widths of skeleton (counted in pixels)."""
-    path = graph.leaving(port)
-    reach = CLAMP_LEAD * width
-    inner = path[min(len(path) - 1, int(reach))]
-    way = (path[0] - inner).astype(float)
-    if not way.any():
+    CLAMP_LEAD widths (:func:`port_direction`)."""
+    if len(graph.leaving(port)) < 2:
         return False
-    way /= np.linalg.norm(way)
-    ahead = np.rint(path[0] + np.arange(1.0, reach)[:, None] * way).astype(int)
+    reach = CLAMP_LEAD * width
+    inward = port_direction(graph, port, reach)  # x right, y up: from the tip into the rope
+    onward = np.array([inward[1], -inward[0]])  # the other way, as (row, column)
+    ahead = np.rint(graph.leaving(port)[0] + np.arange(1.0, reach)[:, None] * onward).astype(int)
     inside = np.all((ahead >= 0) & (ahead < clamp.shape), axis=1)
     return bool(clamp[ahead[inside, 0], ahead[inside, 1]].any())
 

@@ -130,9 +130,8 @@ def test_a_free_end_beside_the_clamp_is_told_from_the_clamped_end_by_which_runs_
     rgb, depth, camera, truth, _ = frame("figure-eight-s3-start.npz")
     seen = eye.rope_graph(rgb, depth, camera)
     graph, clamp, width = seen.graph, seen.clamp, seen.view.width
-    ends = [(k, side) for k, strand in enumerate(graph.strands) for side in (0, 1) if strand.ends[side] is None]
-    marker = np.argwhere(clamp)
-    gaps = [np.hypot(*(marker - graph.leaving(port)[0]).T).min() for port in ends]
+    ends = graph.ports(None)
+    gaps = eye.clamp_gaps(graph, ends, clamp)
     assert abs(gaps[0] - gaps[1]) < width  # nearness alone cannot tell them apart
     into = [port for port in ends if eye.leads_into_clamp(graph, port, clamp, width)]
     assert len(into) == 1 and eye.left_end(graph, clamp, width) == into[0]
