@@ -216,16 +216,17 @@ class Runner:
             obs = self.look(caption, record, attempts=p.looks_in_step)
             if self.foresight is not None:
                 self.foresight.check(obs.state)
-            if obs.state is None or (obs.touching and (obs.state != predicted or self.reached(obs.state))):
+            # An inferred reading (the one candidate state that explains the view) decides a
+            # change only if it is the plan's prediction, never the goal; one that finds the rope
+            # as it was is a view of no change like any other.
+            inferred = obs.touching and obs.state != record.before
+            if obs.state is None or (inferred and (obs.state != predicted or self.reached(obs.state))):
                 # Mid-change the eye may stay unsure; the rope slides along itself, so the last
-                # clear view still says where to hold it.  A reading that needed a touching end
-                # freed decides a change only if it is the plan's prediction, never the goal.
+                # clear view still says where to hold it.
                 unclear += 1
                 stuck += not self.unsure_away(step, state, technique, clear, obs)
                 if stuck > p.max_unclear or unclear > p.max_unclear_away:
                     raise StepFailed(f"{step}: the eye stayed unsure: {'; '.join(obs.ambiguous)}")
-                if obs.state == record.before:  # the same state: its geometry is the newer
-                    clear, pulled = obs, 0.0
                 continue
             clear, unclear, stuck, pulled = obs, 0, 0, 0.0
             if obs.state != record.before:

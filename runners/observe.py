@@ -6,8 +6,8 @@ eye's trace (``eye.trace_rope``) is taken again and its strands are chained in t
 (E_l first) into one polyline in table coordinates, with the arc length of every passage (the
 junction centre where the trace goes through it).
 
-The eye's walk is reused through ``eye.trace_rope``; where the eye is unsure, ``_untouch`` is
-given to it as an extra step that frees a rope end touching a strand.
+The eye's walk is reused through ``eye.trace_rope``; where the eye is unsure, the candidate
+reader's walk (``knotasp.sim.hypotheses``) is taken if exactly one expected state explains the view.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ class Observation:
     passage_arcs: tuple[float, ...] = ()  # arc length (m) of the i-th passage of ``state``
     heights: np.ndarray | None = None  # (k,) rope top surface above the table along ``line`` (depth image), m
     skeleton: np.ndarray | None = None  # (m, 3) every centre-line pixel seen: table x, y and rope top height
-    touching: bool = False  # inferred where the plain eye was unsure: a touching end freed, or the one candidate
+    touching: bool = False  # inferred where the plain eye was unsure: the one candidate that explains the view
     out_of_view: bool = False  # some rope reaches the edge of the image: part of it is not seen
 
     @cached_property
@@ -86,15 +86,6 @@ class Observation:
         return float(np.degrees(np.arccos(min(1.0, abs(self.tangent(s, reach) @ self.tangent(other, reach))))))
 
 
-def _untouch(graph: eye.SkeletonGraph, view: eye.View) -> eye.SkeletonGraph:
-    """Free the rope ends that touch another strand (:func:`eye.free_touching_ends`), as many
-    as the skeleton lacks of the rope's two."""
-    freed = eye.free_touching_ends(graph, view, max(0, 2 - eye.loose_ends(graph)))
-    if freed is None:
-        raise eye.Ambiguous("no touching rope end to free")
-    return freed
-
-
 def _polyline(seen: eye.Trace) -> tuple[np.ndarray, np.ndarray, list[int]]:
     """The trace as one polyline in table coordinates from E_l, the rope-top height along it,
     and the index in it of every crossing passage (its junction centre)."""
@@ -127,9 +118,9 @@ UNSEEN_ROPE = 0.035
 
 def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequence[State] = (),
             rope_length: float | None = None) -> Observation:  # fmt: skip
-    """The eye's reading; where it is unsure, the one reading of its three-branch junctions
-    whose state is among the ``candidates`` the runner expects (``knotasp.sim.hypotheses``), or
-    else the reading with a rope end that touches a strand freed first (``touching``).
+    """The eye's reading; where it is unsure, the one reading of its three-branch junctions and
+    side-by-side strands whose state is among the ``candidates`` the runner expects
+    (``knotasp.sim.hypotheses``), flagged ``touching``; else no state.
 
     Given the rope's ``rope_length`` (m, the rig knows its rope), a plain reading whose walk
     leaves more than ``UNSEEN_ROPE`` of it out is refused: the walk went straight through a
@@ -144,14 +135,13 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
     try:
         traced = eye.trace_rope(rgb, depth, camera)
     except eye.Ambiguous as why:
-        # Either way the reading is inferred, not seen: ``touching`` (the runner lets it decide a
-        # step only as the plan's prediction, never the goal).
+        # The reading is inferred, not seen: ``touching`` (the runner lets it decide a step only
+        # as the plan's prediction, never the goal).
         ambiguous, touching = (str(why),), True
         fit = hypotheses.only_fit(hypotheses.readings(rgb, depth, camera), candidates) if candidates else None
-        try:
-            traced = fit if fit is not None else eye.trace_rope(rgb, depth, camera, _untouch)
-        except eye.Ambiguous:
+        if fit is None:
             return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
+        traced = fit
     line, heights, marks = _polyline(traced)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
     arc = arc_length(line)

@@ -565,8 +565,15 @@ def free_touching_ends(
 
 
 def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float:
-    """How high the passage's strand is just beside the crossing, on both sides."""
-    heights = [h for h in (port_height(view, graph, port) for port in (passage.entry, passage.exit)) if h is not None]
+    """How high the passage's strand is just beside the crossing, on both sides; on the near
+    side only where its other side starts much further from the crossing (two strands that run
+    alongside from a crossing make one junction of their whole shared stretch, and the far
+    end of that stretch says nothing of which lies on top)."""
+    centre = graph.junctions[passage.junction].centre
+    ports = [port for port in (passage.entry, passage.exit) if port_height(view, graph, port) is not None]
+    off = {port: float(np.hypot(*(graph.leaving(port)[0] - centre))) for port in ports}
+    near_side = [port for port in ports if off[port] <= min(off.values()) + view.width]
+    heights = [port_height(view, graph, port) for port in near_side]
     if not heights:
         where = view.table_xy(graph.junctions[passage.junction].centre)
         raise Ambiguous(FLAT, f"crossing {near(where)}: no visible rope beside it to measure", where)
@@ -811,11 +818,19 @@ def walk_rope(view: View, graph: SkeletonGraph, clamp: np.ndarray, forced: dict[
     return Trace(view, graph, start, passages, state, crossings)
 
 
-def every_walk(view: View, graph: SkeletonGraph, clamp: np.ndarray, forced: dict[int, Pairing]) -> list[Trace]:
+def every_walk(
+    view: View,
+    graph: SkeletonGraph,
+    clamp: np.ndarray,
+    forced: dict[int, Pairing],
+    touching: frozenset[int] = frozenset(),
+) -> list[Trace]:
     """Every walk from E_l that covers the rope and can be read, strands that touch followed
-    every way round (:func:`touch_pairings` with ``either``); raises :class:`Ambiguous` if none."""
+    every way round (:func:`touch_pairings` with ``either``); the forced junctions in
+    ``touching`` are passed without a crossing.  Raises :class:`Ambiguous` if there is none."""
     start = left_end(graph, clamp, view.width, view)
-    walks, errors = _walks(view, graph, start, *_pairings(view, graph, False, forced, either=True))
+    choices, touches = _pairings(view, graph, False, forced, either=True)
+    walks, errors = _walks(view, graph, start, choices, touches | touching)
     if not walks:
         raise next((error for error in errors if not isinstance(error, Uncovered)), errors[0])
     return [Trace(view, graph, start, passages, state, crossings) for passages, (state, crossings) in walks]

@@ -5,9 +5,12 @@ A rope end against or on a strand skeletonises as a T: three branches, not a cro
 Two stories explain a T, and the image alone rarely tells them apart at the millimetre that
 matters: the tip stops at the strand (*touch*: the stem ends there, no crossing), or the tip
 has just passed the strand's centre line (*cross*: a crossing whose stem ends right beyond it,
-upper or lower as the depth image says).  Every combination of stories over the T junctions is
-walked from E_l as the plain eye walks (:func:`knotasp.sim.eye.walk_rope`); a combination
-whose walk leaves rope out, or whose depth cannot be read, does not explain the image.  The
+upper or lower as the depth image says).  Two strands that run side by side, touching, make one
+skeleton strand between two Y junctions (a *band*): they pass each other along it without a
+crossing, or cross along it, which the side each leaves it on tells.  Every combination of
+stories over the bands and the T junctions is walked from E_l as the plain eye walks
+(:func:`knotasp.sim.eye.walk_rope`); a combination whose walk leaves rope out, or whose depth
+cannot be read, does not explain the image.  The
 runner knows which states are likely (the plan's next state, the state it came from and their
 one-step neighbours): a candidate is accepted only if it explains the image and no other
 candidate does.  Otherwise the eye stays unsure.
@@ -16,9 +19,10 @@ candidate does.  Otherwise the eye stays unsure.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from knotasp.sim import eye
 from knotasp.sim.world import Camera
@@ -27,6 +31,9 @@ from knotasp.notation import State
 from knotasp.solver import Setting, successors
 
 MAX_TEES = 3  # three-branch junctions read both ways at once (at most 4**3 walks)
+SIDE_BY_SIDE = 1.5  # times one rope's breadth: a strand this broad is two strands touching along it
+GROOVE_RUN = 1.3  # rope widths of a branch whose breadth tells a groove (as far as its height is taken)
+SIDE_APART = 0.15  # rad: the two strands at an end of a band leave it at least this far apart in direction
 STRAIGHT_THROUGH = -0.5  # cosine: the two branches of a T's strand run on through it (120 degrees or more)
 # What the plain eye is unsure of where a T junction may be read both ways.
 READ_BOTH_WAYS = (eye.THREE_BRANCH, eye.LOOSE_ENDS, eye.UNCOVERED, eye.SHALLOW, eye.TOUCHING)
@@ -35,11 +42,46 @@ NEIGHBOUR_OPS = ("UO_I", "UO_II", "UO_IV", "AO_III")  # one-step neighbours of a
 
 @dataclass(frozen=True)
 class Story:
-    """How one three-branch junction is read: its stem (the rope end) touches or crosses the strand."""
+    """How one three-branch junction is read: its stem (the rope end) touches or crosses the
+    strand; or how two strands that run side by side (a band, ``stem`` None) pass each other:
+    crossing along it or not."""
 
     junction: int
-    stem: tuple[int, int]  # port of the stem's strand, in the graph the story is told on
+    stem: tuple[int, int] | None  # port of the stem's strand, in the graph the story is told on
     crosses: bool
+
+
+@dataclass(frozen=True)
+class Band:
+    """Two strands side by side, made one junction (:func:`_merge`): where the shared stretch
+    ended, and which way its ends point out of it."""
+
+    junction: int
+    ends: tuple[np.ndarray, np.ndarray]  # (row, column) of the stretch's two ends
+    outward: tuple[np.ndarray, np.ndarray]  # unit (x right, y up): from each end away from the stretch
+
+    def pairing(self, graph: eye.SkeletonGraph, width: float, crosses: bool) -> eye.Pairing | None:
+        """How the four ports pair up if the strands cross along the stretch (each goes on at the
+        other end on the other side) or not (each keeps its side); None if the sides are unclear."""
+        ports = graph.ports(self.junction)
+        by_end: tuple[list, list] = ([], [])
+        for port in ports:
+            start = graph.leaving(port)[0]
+            by_end[int(np.argmin([np.hypot(*(start - end)) for end in self.ends]))].append(port)
+        if len(ports) != 4 or len(by_end[0]) != 2:
+            return None
+
+        def turn(port: tuple[int, int], end: int) -> float:  # radians anticlockwise from the way out
+            d, out = eye.port_direction(graph, port, 1.5 * width), self.outward[end]
+            return float(np.arctan2(out[0] * d[1] - out[1] * d[0], out @ d))
+
+        # Round each end, anticlockwise first; seen along the stretch from end 0 to end 1, the
+        # anticlockwise port at end 0 is on the right, at end 1 on the left.
+        (a_ccw, a_cw), (b_ccw, b_cw) = (sorted(by_end[e], key=lambda q, e=e: -turn(q, e)) for e in (0, 1))
+        if min(turn(a_ccw, 0) - turn(a_cw, 0), turn(b_ccw, 1) - turn(b_cw, 1)) < SIDE_APART:
+            return None
+        pairs = ((a_ccw, b_ccw), (a_cw, b_cw)) if crosses else ((a_ccw, b_cw), (a_cw, b_ccw))
+        return {p: q for pair in pairs for p, q in (pair, pair[::-1])}
 
 
 def neighbours(state: State) -> list[State]:
@@ -49,19 +91,52 @@ def neighbours(state: State) -> list[State]:
 
 def stems(graph: eye.SkeletonGraph, junction: int, view: eye.View) -> list[tuple[int, int]]:
     """The ports of a three-branch junction that may be a rope end: the other two run on
-    straight through it, at one height (one strand, lying on the table or lifted over the tip)."""
+    straight through it, at one height (one strand, lying on the table or lifted over the tip).
+    A branch whose skeleton runs in the groove between two ropes side by side (the rope end
+    laid along the strand) is lower than any rope's top: with the other branch not lifted,
+    the strand lies on the table."""
     ports = graph.ports(junction)
     if len(ports) != 3:
         return []
     dirs = {p: eye.port_direction(graph, p, 1.5 * view.width) for p in ports}
     heights = {p: eye.port_height(view, graph, p) for p in ports}
+    broad, lying, run = side_by_side(graph, view), lying_top(graph, view), int(GROOVE_RUN * view.width)
+
+    def groove(port: tuple[int, int]) -> bool:
+        path = graph.leaving(port)
+        return len(path) > 2 * run and broad(path[:run])
+
     out = []
     for stem in ports:
         a, b = (p for p in ports if p != stem)
-        level = None not in (heights[a], heights[b]) and abs(heights[a] - heights[b]) < eye.MIN_HEIGHT_GAP
-        if level and float(dirs[a] @ dirs[b]) <= STRAIGHT_THROUGH:
+        if None in (heights[a], heights[b]) or float(dirs[a] @ dirs[b]) > STRAIGHT_THROUGH:
+            continue
+        low, high = sorted((a, b), key=heights.get)
+        on_table = groove(low) and heights[high] < lying + eye.MIN_HEIGHT_GAP
+        if heights[high] - heights[low] < eye.MIN_HEIGHT_GAP or on_table:
             out.append(stem)
     return out
+
+
+def lying_top(graph: eye.SkeletonGraph, view: eye.View) -> float:
+    """The rope top (m) of rope lying on the table: the median over the skeleton, most of
+    which is one rope on the table."""
+    return float(np.median(view.height(np.vstack([st.path for st in graph.strands]))))
+
+
+def side_by_side(graph: eye.SkeletonGraph, view: eye.View) -> Callable[[np.ndarray], bool]:
+    """A test of whether the rope along a piece of skeleton is two ropes broad (two strands that
+    touch along it), against the median breadth over the skeleton, most of which is one rope;
+    never, without the rope mask."""
+    if view.rope is None:
+        return lambda path: False
+    half = cv2.distanceTransform(view.rope.astype(np.uint8), cv2.DIST_L2, 5)  # px to the rope's edge
+
+    def breadth(path: np.ndarray) -> float:
+        return float(np.median(half[path[:, 0], path[:, 1]]))
+
+    one_rope = breadth(np.vstack([st.path for st in graph.strands]))
+    return lambda path: breadth(path) >= SIDE_BY_SIDE * one_rope
 
 
 def tees(graph: eye.SkeletonGraph) -> list[int]:
@@ -99,20 +174,23 @@ def _cross(
 
 
 def _alongside(graph: eye.SkeletonGraph, view: eye.View) -> list[int]:
-    """Strands between two different three-branch junctions: where two strands run side by
-    side, touching, the skeleton merges them into one between two Y junctions."""
+    """Strands between two different three-branch junctions where the rope is two ropes broad:
+    where two strands run side by side, touching, the skeleton merges them into one between
+    two Y junctions (a loop between two Y junctions is one rope broad)."""
     degree = {j: len(graph.ports(j)) for j in range(len(graph.junctions))}
-    return [
+    between = [
         k
         for k, st in enumerate(graph.strands)
         if None not in st.ends and st.ends[0] != st.ends[1] and degree[st.ends[0]] == degree[st.ends[1]] == 3
     ]
+    broad = side_by_side(graph, view)
+    return [k for k in between if broad(graph.strands[k].path)]
 
 
-def _merge(graph: eye.SkeletonGraph, strand: int, view: eye.View) -> eye.SkeletonGraph:
+def _merge(graph: eye.SkeletonGraph, strand: int, view: eye.View) -> tuple[eye.SkeletonGraph, Band]:
     """The graph with the two Y junctions at the ends of ``strand`` made one junction of four
     branches (two strands side by side), centred where the merged rope is highest, so that
-    a crossing hidden along it is measured (:func:`knotasp.sim.eye.only_touching`)."""
+    a crossing hidden along it is measured there (:func:`knotasp.sim.eye.strand_height`)."""
     path = graph.strands[strand].path
     a, b = graph.strands[strand].ends
     top = path[int(np.argmax(view.height(path)))].astype(float)
@@ -123,24 +201,39 @@ def _merge(graph: eye.SkeletonGraph, strand: int, view: eye.View) -> eye.Skeleto
         for k, st in enumerate(graph.strands)
         if k != strand
     ]
-    return eye.SkeletonGraph(junctions, strands)
+    inward = [eye.port_direction(graph, (strand, side), 1.5 * view.width) for side in (0, 1)]
+    return eye.SkeletonGraph(junctions, strands), Band(a, (path[0], path[-1]), (-inward[0], -inward[1]))
 
 
-def _stories(seen: eye.RopeGraph) -> Iterator[tuple[tuple[Story, ...], eye.SkeletonGraph, dict[int, eye.Pairing]]]:
-    """Every way of reading the T junctions (touch first, then cross on the graph left), with
-    the graph and the forced pairings each gives; raises :class:`eye.Ambiguous` if too many."""
+@dataclass(frozen=True)
+class Telling:
+    """One combination of stories: the graph it gives, the pairings it forces at junctions, and
+    the junctions it says are passed without a crossing (strands side by side)."""
+
+    stories: tuple[Story, ...]
+    graph: eye.SkeletonGraph
+    forced: dict[int, eye.Pairing]
+    touching: frozenset[int]
+
+
+def _stories(seen: eye.RopeGraph) -> Iterator[Telling]:
+    """Every way of reading the bands (left as the skeleton has them, or two strands side by
+    side that cross along it or not) and then the T junctions (touch first, then cross on the
+    graph left)."""
     graph, view = seen.graph, seen.view
-    for merges in itertools.product(*([False, True] for _ in _alongside(graph, view)[:MAX_TEES])):
-        merged = graph
-        for k in sorted((k for k, m in zip(_alongside(graph, view), merges) if m), reverse=True):
-            merged = _merge(merged, k, view)
-        yield from _tee_stories(merged, view)
+    bands = _alongside(graph, view)[:MAX_TEES]
+    for readings in itertools.product(*([None, False, True] for _ in bands)):
+        merged, told = graph, []
+        for k, crosses in sorted(zip(bands, readings), reverse=True):  # later strands first: indices hold
+            if crosses is not None:
+                merged, band = _merge(merged, k, view)
+                told.append((band, crosses))
+        yield from _tee_stories(merged, view, told)
 
 
-def _tee_stories(
-    graph: eye.SkeletonGraph, view: eye.View
-) -> Iterator[tuple[tuple[Story, ...], eye.SkeletonGraph, dict[int, eye.Pairing]]]:
-    """Every way of reading the T junctions of ``graph`` (none if there are too many)."""
+def _tee_stories(graph: eye.SkeletonGraph, view: eye.View, bands: Sequence[tuple[Band, bool]]) -> Iterator[Telling]:
+    """Every way of reading the T junctions of ``graph`` (none if there are too many), with the
+    ``bands`` read as they say."""
     found = tees(graph)
     if len(found) > MAX_TEES:
         return
@@ -155,7 +248,12 @@ def _tee_stories(
         crossing = [[Story(j, s, True) for s in stems(touched, j, view)] for j in tees(touched)]
         for crossings in itertools.product(*crossing):
             crossed, forced = _cross(touched, crossings, view.width)
-            yield (*touches, *crossings), crossed, forced
+            pairings = {band.junction: band.pairing(crossed, view.width, crosses) for band, crosses in bands}
+            if None in pairings.values():
+                continue
+            told = tuple(Story(band.junction, None, crosses) for band, crosses in bands)
+            along = frozenset(band.junction for band, crosses in bands if not crosses)
+            yield Telling((*told, *touches, *crossings), crossed, {**forced, **pairings}, along)
 
 
 @dataclass(frozen=True)
@@ -185,13 +283,13 @@ def readings(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Readings:
     if first.kind not in READ_BOTH_WAYS:
         return Readings((), (), first)
     traces, told = [], []
-    for stories, graph, forced in _stories(seen):
+    for telling in _stories(seen):
         try:
-            walks = eye.every_walk(seen.view, graph, seen.clamp, forced)
+            walks = eye.every_walk(seen.view, telling.graph, seen.clamp, telling.forced, telling.touching)
         except eye.Ambiguous:
             continue
         traces += walks
-        told += [stories] * len(walks)
+        told += [telling.stories] * len(walks)
     return Readings(tuple(traces), tuple(told), first)
 
 

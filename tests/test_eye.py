@@ -175,3 +175,26 @@ def test_camera_noise_is_seeded_and_of_the_size_asked() -> None:
     clean.close()
     table = slice(0, 100)  # a corner of the view with no rope in it
     assert np.std(depth[table, table] - depth_clean[table, table]) == pytest.approx(0.001, rel=0.05)
+
+
+# Rope lying side by side with rope, touching, in the last kink of two ravels:
+# - overhand-right-s2-0048 (1u+ 1l+): out of its crossing the two strands run side by side for
+#   8 cm, and the skeleton makes them one strand between two Y junctions. Read as one junction
+#   of the whole shared stretch, the strands cross along it if each leaves on the other side
+#   from the one it came in on; which lies on top is measured at the end where they cross, not
+#   8 cm away. The loop between the same two junctions is one rope broad: merged into a
+#   junction instead, it gave the mirror kink.
+# - overhand-s0-0046 (1u- 1l-): the tip curled back and laid along its own rope for a third of
+#   a circle. The skeleton runs in the groove between the two, lower than a rope's top, so the
+#   strand did not look level across the T; with the groove told by the rope's breadth, the tip
+#   touching the strand is a story, and the only one that explains the view.
+SIDE_BY_SIDE = ["overhand-right-s2-0048.npz", "overhand-s0-0046.npz"]
+
+
+@pytest.mark.parametrize("name", SIDE_BY_SIDE)
+def test_strands_side_by_side_are_read_by_the_sides_they_leave_on_and_the_groove_between(name: str) -> None:
+    rgb, depth, camera, truth, previous = frame(name)
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.THREE_BRANCH
+    assert readings(rgb, depth, camera).states == {truth.relabelled()}
+    seen = read_with_candidates(rgb, depth, camera, expected(previous))
+    assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
