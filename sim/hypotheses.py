@@ -33,7 +33,8 @@ from knotasp.solver import Setting, successors
 MAX_TEES = 3  # three-branch junctions read both ways at once (at most 4**3 walks)
 SIDE_BY_SIDE = 1.5  # times one rope's breadth: a strand this broad is two strands touching along it
 GROOVE_RUN = 1.3  # rope widths of a branch whose breadth tells a groove (as far as its height is taken)
-SIDE_APART = 0.15  # rad: the two strands at an end of a band leave it at least this far apart in direction
+SIDE_REACH = 2.0  # rope widths out of a band's end at which the side each strand leaves on is taken
+SIDE_APART = 0.5  # rope widths: the two strands there lie at least this far apart across the band's way out
 STRAIGHT_THROUGH = -0.5  # cosine: the two branches of a T's strand run on through it (120 degrees or more)
 # What the plain eye is unsure of where a T junction may be read both ways.
 READ_BOTH_WAYS = (eye.THREE_BRANCH, eye.LOOSE_ENDS, eye.UNCOVERED, eye.SHALLOW, eye.TOUCHING)
@@ -59,6 +60,7 @@ class Band:
     junction: int
     ends: tuple[np.ndarray, np.ndarray]  # (row, column) of the stretch's two ends
     outward: tuple[np.ndarray, np.ndarray]  # unit (x right, y up): from each end away from the stretch
+    stacked: bool  # rope lies on rope somewhere along it: the strands cannot merely touch
 
     def pairing(self, graph: eye.SkeletonGraph, width: float, crosses: bool) -> eye.Pairing | None:
         """How the four ports pair up if the strands cross along the stretch (each goes on at the
@@ -71,16 +73,19 @@ class Band:
         if len(ports) != 4 or len(by_end[0]) != 2:
             return None
 
-        def turn(port: tuple[int, int], end: int) -> float:  # radians anticlockwise from the way out
-            d, out = eye.port_direction(graph, port, 1.5 * width), self.outward[end]
-            return float(np.arctan2(out[0] * d[1] - out[1] * d[0], out @ d))
+        def offset(port: tuple[int, int], end: int) -> float:  # px to the left of the way out
+            path = graph.leaving(port)
+            there = eye._pixel_xy(path[min(len(path) - 1, int(SIDE_REACH * width))] - self.ends[end])
+            out = self.outward[end]
+            return float(out[0] * there[1] - out[1] * there[0])
 
-        # Round each end, anticlockwise first; seen along the stretch from end 0 to end 1, the
-        # anticlockwise port at end 0 is on the right, at end 1 on the left.
-        (a_ccw, a_cw), (b_ccw, b_cw) = (sorted(by_end[e], key=lambda q, e=e: -turn(q, e)) for e in (0, 1))
-        if min(turn(a_ccw, 0) - turn(a_cw, 0), turn(b_ccw, 1) - turn(b_cw, 1)) < SIDE_APART:
+        # Each end's port to the left of the way out first; seen along the stretch from end 0 to
+        # end 1, the left one at end 0 is on the right, at end 1 on the left.
+        (a_left, a_right), (b_left, b_right) = (sorted(by_end[e], key=lambda q, e=e: -offset(q, e)) for e in (0, 1))
+        apart = min(offset(a_left, 0) - offset(a_right, 0), offset(b_left, 1) - offset(b_right, 1))
+        if apart < SIDE_APART * width:
             return None
-        pairs = ((a_ccw, b_ccw), (a_cw, b_cw)) if crosses else ((a_ccw, b_cw), (a_cw, b_ccw))
+        pairs = ((a_left, b_left), (a_right, b_right)) if crosses else ((a_left, b_right), (a_right, b_left))
         return {p: q for pair in pairs for p, q in (pair, pair[::-1])}
 
 
@@ -202,7 +207,8 @@ def _merge(graph: eye.SkeletonGraph, strand: int, view: eye.View) -> tuple[eye.S
         if k != strand
     ]
     inward = [eye.port_direction(graph, (strand, side), 1.5 * view.width) for side in (0, 1)]
-    return eye.SkeletonGraph(junctions, strands), Band(a, (path[0], path[-1]), (-inward[0], -inward[1]))
+    stacked = float(view.height(path).max()) >= eye.TOUCH_HEIGHT * lying_top(graph, view)
+    return eye.SkeletonGraph(junctions, strands), Band(a, (path[0], path[-1]), (-inward[0], -inward[1]), stacked)
 
 
 @dataclass(frozen=True)
@@ -228,7 +234,9 @@ def _stories(seen: eye.RopeGraph) -> Iterator[Telling]:
             if crosses is not None:
                 merged, band = _merge(merged, k, view)
                 told.append((band, crosses))
-        yield from _tee_stories(merged, view, told)
+        # Strands that only touch along a band lie one rope high all along it.
+        if not any(band.stacked and not crosses for band, crosses in told):
+            yield from _tee_stories(merged, view, told)
 
 
 def _tee_stories(graph: eye.SkeletonGraph, view: eye.View, bands: Sequence[tuple[Band, bool]]) -> Iterator[Telling]:
