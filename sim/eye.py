@@ -227,7 +227,7 @@ class Passage2D:
     crossing: bool = True  # False where two strands only touch (no crossing in the state)
 
 
-def _pixel_xy(rows_cols: np.ndarray) -> np.ndarray:
+def pixel_xy(rows_cols: np.ndarray) -> np.ndarray:
     """Image (row, col) to a right-handed (x right, y up) frame, in pixels."""
     return np.stack([rows_cols[..., 1], -rows_cols[..., 0]], axis=-1).astype(float)
 
@@ -240,9 +240,9 @@ def port_direction(graph: SkeletonGraph, port: tuple[int, int], reach: float) ->
     step = np.hypot(*np.diff(path, axis=0).T) if len(path) > 1 else np.zeros(0)
     arc = np.concatenate([[0.0], np.cumsum(step)])
     tip = path[min(int(np.searchsorted(arc, reach)), len(path) - 1)]
-    v = _pixel_xy(tip - path[0])
+    v = pixel_xy(tip - path[0])
     if np.linalg.norm(v) < 1e-9:  # a one-pixel strand: fall back to the junction centre
-        v = _pixel_xy(path[0] - graph.junctions[graph.strands[port[0]].ends[port[1]]].centre)
+        v = pixel_xy(path[0] - graph.junctions[graph.strands[port[0]].ends[port[1]]].centre)
     return v / (np.linalg.norm(v) + 1e-12)
 
 
@@ -570,10 +570,9 @@ def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float
     alongside from a crossing make one junction of their whole shared stretch, and the far
     end of that stretch says nothing of which lies on top)."""
     centre = graph.junctions[passage.junction].centre
-    ports = [port for port in (passage.entry, passage.exit) if port_height(view, graph, port) is not None]
-    off = {port: float(np.hypot(*(graph.leaving(port)[0] - centre))) for port in ports}
-    near_side = [port for port in ports if off[port] <= min(off.values()) + view.width]
-    heights = [port_height(view, graph, port) for port in near_side]
+    seen = {port: port_height(view, graph, port) for port in (passage.entry, passage.exit)}
+    off = {port: float(np.hypot(*(graph.leaving(port)[0] - centre))) for port, h in seen.items() if h is not None}
+    heights = [seen[port] for port in off if off[port] <= min(off.values()) + view.width]
     if not heights:
         where = view.table_xy(graph.junctions[passage.junction].centre)
         raise Ambiguous(FLAT, f"crossing {near(where)}: no visible rope beside it to measure", where)

@@ -75,7 +75,7 @@ class Band:
 
         def offset(port: tuple[int, int], end: int) -> float:  # px to the left of the way out
             path = graph.leaving(port)
-            there = eye._pixel_xy(path[min(len(path) - 1, int(SIDE_REACH * width))] - self.ends[end])
+            there = eye.pixel_xy(path[min(len(path) - 1, int(SIDE_REACH * width))] - self.ends[end])
             out = self.outward[end]
             return float(out[0] * there[1] - out[1] * there[0])
 
