@@ -1,15 +1,17 @@
 """The rope of a trial saved where a ravel first meets a state, and the runner's run from there.
 
     MUJOCO_GL=egl python benchmarks/saved_states.py capture --state "1u- 1l-" --seeds 0,4 --dir /tmp/kinks
-    MUJOCO_GL=egl python benchmarks/saved_states.py replay --state "1u- 1l-" --seeds 0,4 --dir /tmp/kinks
+    MUJOCO_GL=egl python benchmarks/saved_states.py replay --state "1u- 1l-" --seeds 0,4 --dir /tmp/kinks \
+        [--set pull_most=0.05 ...]
 
 ``capture`` runs the ravel of ``--knot`` on each seed's trial rope and start (``knotasp trials``)
 until its first step planned from ``--state`` (compared relabelled), and saves the simulator's
 whole state there (``mj_getState``) as ``DIR/SEED.npy``.  ``replay`` sets that state in a fresh
 world of the same seed and lets the runner of today's code go from ``--state`` to the straight
 rope, so that one hard step can be tried on the ropes trials really reach, many times, without
-the steps before it.  Each line gives the true final state, the steps' increments and retries,
-and the wall time; a seed whose ravel never meets the state is reported and skipped.
+the steps before it, with the runner's parameters as ``--set`` gives them.  Each line gives the
+true final state, the steps' increments and retries, and the wall and simulated time; a seed
+whose ravel never meets the state is reported and skipped.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 from knotasp.runners.demos import STRAIGHT, placed  # noqa: E402
 from knotasp.runners.execute import Runner, first_plan  # noqa: E402
+from knotasp.runners.params import RunnerParams, with_settings  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
 from knotasp.runners.trials import TRIAL_START, trial_params  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
@@ -34,6 +37,7 @@ from knotasp.drawing import draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
 from knotasp.notation import State  # noqa: E402
 from knotasp.planner import Problem  # noqa: E402
+from knotasp.sim_commands import runner_setting  # noqa: E402
 from knotasp.solver import Setting  # noqa: E402
 
 RAVEL = Setting(("UO_IV",), fixed=("left",), one_hand=True)
@@ -76,12 +80,12 @@ def capture(knot: State, state: State, seed: int, path: Path) -> str:
     return f"never met {state.ascii()}: {result.message}"
 
 
-def replay(knot: State, state: State, seed: int, path: Path) -> dict:
+def replay(knot: State, state: State, seed: int, path: Path, params: RunnerParams) -> dict:
     world = trial_world(knot, seed)
     mujoco.mj_setState(world.model, world.data, np.load(path), SPEC)
     mujoco.mj_forward(world.model, world.data)
-    runner = Runner(world, RAVEL, STRAIGHT, "shape")
-    start = time.perf_counter()
+    runner = Runner(world, RAVEL, STRAIGHT, "shape", params=params)
+    start, simulated = time.perf_counter(), world.data.time
     result = runner.run(runner.plan_from(state))
     row = {
         "seed": seed,
@@ -90,6 +94,7 @@ def replay(knot: State, state: State, seed: int, path: Path) -> dict:
         "message": result.message,
         "steps": [(r.step.op, r.increments, r.retries) for r in result.steps],
         "wall_s": round(time.perf_counter() - start, 1),
+        "simulated_s": round(world.data.time - simulated, 1),
     }
     world.close()
     return row
@@ -103,8 +108,11 @@ def main() -> None:
     parser.add_argument("--seeds", default="0")
     parser.add_argument("--dir", default="saved_states")
     parser.add_argument("--json", action="store_true", help="one JSON object per seed")
+    parser.add_argument("--set", type=runner_setting, action="append", default=[], metavar="NAME=VALUE",
+                        help="replay: set a runner parameter (runners/params.py), e.g. pull_most=0.05")  # fmt: skip
     args = parser.parse_args()
     knot, state, folder = resolve_state(args.knot), resolve_state(args.state), Path(args.dir)
+    params = with_settings(tuple(args.set))
     folder.mkdir(parents=True, exist_ok=True)
     done, replayed = 0, 0
     for seed in (int(s) for s in args.seeds.split(",")):
@@ -115,7 +123,7 @@ def main() -> None:
         if not path.exists():
             print(f"seed {seed}: no saved state in {path}", flush=True)
             continue
-        row = replay(knot, state, seed, path)
+        row = replay(knot, state, seed, path, params)
         replayed += 1
         done += row["success"] and row["true"] == STRAIGHT.ascii()
         print(json.dumps(row) if args.json else f"seed {seed}: {row}", flush=True)

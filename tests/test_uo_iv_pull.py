@@ -72,15 +72,31 @@ def test_a_kink_is_pulled_or_squared_up_and_nothing_else(angle: float, done: int
     if squared:
         assert move.at > obs.passage_arcs[1]  # held on the end's piece, past the crossing
     else:
-        assert move.at < obs.passage_arcs[1] and move.length == pytest.approx(PARAMS.pull_most)
+        assert move.at < obs.passage_arcs[1] and move.length == pytest.approx(PARAMS.kink_pull)
 
 
 @pytest.mark.parametrize("end", [0.3, 0.01])
-def test_a_pull_is_pull_most_long_or_just_what_draws_the_tip_out(end: float) -> None:
-    """A pull is ``pull_most`` long (5 cm here), but no longer than what brings the tip back to
-    where the rope is held, ``near`` behind the crossing."""
-    params = replace(PARAMS, pull_most=0.05)
+def test_a_kinks_pull_is_kink_pull_long_or_just_what_draws_the_tip_out(end: float) -> None:
+    """A kink's pull is ``kink_pull`` long (4 cm here), but no longer than what brings the tip
+    back to where the rope is held, ``near`` behind the crossing."""
+    params = replace(PARAMS, kink_pull=0.04)
     obs = kink_view(np.radians(80), end)
     technique = UncrossEnd(Context(params, resolve_state("E_l-E_r"), None, lambda _: None))
     (move,) = technique.candidates(kink_step(), KINK, obs, Attempt(1))
-    assert move.length == pytest.approx(0.05 if end == 0.3 else end + params.near)
+    assert move.length == pytest.approx(0.04 if end == 0.3 else end + params.near)
+
+
+def test_a_down_end_inside_a_knot_is_pulled_pull_most() -> None:
+    """An end whose crossing is not its own loop's (the overhand's last passage, ``3l-``) is
+    pulled ``pull_most`` at a time; only a kink's end, trailing the rest of the rope, is pulled
+    ``kink_pull``."""
+    knot = resolve_state("overhand")
+    step = solve(Problem(knot, resolve_state("E_l-E_r"), Setting(("UO_IV",), fixed=("left",), one_hand=True)))
+    step = step.plans[0].steps[0]
+    assert step.end == "right" and knot.passages[-1].part == "l"
+    line = np.array([(0.02 * k, 0.03 * (k % 2)) for k in range(40)])
+    arcs = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+    obs = Observation(knot, (), line, tuple(float(a) for a in arcs[4:34:5]), np.zeros(len(line)))
+    technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
+    (move,) = technique.candidates(step, knot, obs, Attempt(1, stale=True))
+    assert PARAMS.pull_most != PARAMS.kink_pull and move.length == pytest.approx(PARAMS.pull_most)

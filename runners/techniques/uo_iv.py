@@ -16,6 +16,14 @@ def terminal(step: Step, state: State) -> int:
     return ends[-1] if step.end == "right" else ends[0]
 
 
+def kink(step: Step, state: State) -> bool:
+    """Whether the step's end leaves a loop of its own crossing (the passage before the end's is
+    the crossing's other one)."""
+    end = terminal(step, state)
+    previous = end - 1 if step.end == "right" else end + 1
+    return 0 <= previous < len(state) and state.passages[previous].label == step.crossings[0]
+
+
 class UncrossEnd(Technique):
     """Up-end (the terminal segment on top): the planner's ALONG grasp, the end carried back over
     the crossing in one move.  Down-end: held just behind the crossing and pulled back along its
@@ -29,10 +37,11 @@ class UncrossEnd(Technique):
         return abs(tip - obs.symbol_arc(terminal(step, state)))
 
     def pull(self, step: Step, state: State, obs: Observation) -> float:
-        """Length (m) of one pull of a down-end from behind its crossing: ``pull_most``, or just
-        what draws the tip out to where the rope is held (what longer pulls gain and cost:
-        docs/runner.md, UO_IV)."""
-        return min(self.params.pull_most, self.remaining(step, state, obs) + self.params.near)
+        """Length (m) of one pull of a down-end from behind its crossing: ``pull_most`` (at a kink
+        ``kink_pull``), or just what draws the tip out to where the rope is held (what longer
+        pulls gain and cost: docs/runner.md, UO_IV)."""
+        most = self.params.kink_pull if kink(step, state) else self.params.pull_most
+        return min(most, self.remaining(step, state, obs) + self.params.near)
 
     def end_crossing(self, step: Step, state: State, obs: Observation) -> float:
         return obs.symbol_arc(terminal(step, state))
@@ -67,7 +76,7 @@ class UncrossEnd(Technique):
         s0 = obs.symbol_arc(end)
         tip = obs.symbol_arc(len(state) if right else -1)
         previous = end - 1 if right else end + 1
-        loop = 0 <= previous < len(state) and state.passages[previous].label == step.crossings[0]
+        loop = kink(step, state)
         up_end = state.passages[end].part == "u"  # the one-hand planner's ALONG grasp, b on the end
         # Held past the crossing, lifted and carried back over it by the end's length.
         at = s0 + outward * min(p.near, 0.5 * abs(tip - s0))
