@@ -16,6 +16,8 @@ from knotasp.runners.technique import Attempt, Context  # noqa: E402
 from knotasp.runners.techniques.uo_iv import UncrossEnd  # noqa: E402
 
 from knotasp.examples import resolve_state  # noqa: E402
+from knotasp.notation import State  # noqa: E402
+from knotasp.operations import Step  # noqa: E402
 from knotasp.planner import Problem, solve  # noqa: E402
 from knotasp.solver import Setting  # noqa: E402
 
@@ -34,8 +36,9 @@ def kink_view(angle: float, end: float = 0.3) -> Observation:
     return Observation(KINK, (), line, (float(arcs[1]), float(arcs[-2])), np.zeros(len(line)))
 
 
-def kink_step():
-    result = solve(Problem(KINK, resolve_state("E_l-E_r"), Setting(("UO_IV",), fixed=("left",), one_hand=True)))
+def first_step(state: State = KINK) -> Step:
+    """The first step of the one-hand ravel of ``state`` with E_l clamped."""
+    result = solve(Problem(state, resolve_state("E_l-E_r"), Setting(("UO_IV",), fixed=("left",), one_hand=True)))
     return result.plans[0].steps[0]
 
 
@@ -66,7 +69,7 @@ def test_a_kink_is_pulled_or_squared_up_and_nothing_else(angle: float, done: int
     the crossing, or, once pulls have made the crossing shallow and the view is fresh, the squaring-up."""
     obs = kink_view(np.radians(angle))
     technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
-    moves = technique.candidates(kink_step(), KINK, obs, Attempt(done, stale=stale))
+    moves = technique.candidates(first_step(), KINK, obs, Attempt(done, stale=stale))
     assert len(moves) == 1
     (move,) = moves
     if squared:
@@ -82,7 +85,7 @@ def test_a_kinks_pull_is_kink_pull_long_or_just_what_draws_the_tip_out(end: floa
     params = replace(PARAMS, kink_pull=0.04)
     obs = kink_view(np.radians(80), end)
     technique = UncrossEnd(Context(params, resolve_state("E_l-E_r"), None, lambda _: None))
-    (move,) = technique.candidates(kink_step(), KINK, obs, Attempt(1))
+    (move,) = technique.candidates(first_step(), KINK, obs, Attempt(1))
     assert move.length == pytest.approx(0.04 if end == 0.3 else end + params.near)
 
 
@@ -91,8 +94,7 @@ def test_a_down_end_inside_a_knot_is_pulled_pull_most() -> None:
     pulled ``pull_most`` at a time; only a kink's end, trailing the rest of the rope, is pulled
     ``kink_pull``."""
     knot = resolve_state("overhand")
-    step = solve(Problem(knot, resolve_state("E_l-E_r"), Setting(("UO_IV",), fixed=("left",), one_hand=True)))
-    step = step.plans[0].steps[0]
+    step = first_step(knot)
     assert step.end == "right" and knot.passages[-1].part == "l"
     line = np.array([(0.02 * k, 0.03 * (k % 2)) for k in range(40)])
     arcs = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])

@@ -16,11 +16,16 @@ def terminal(step: Step, state: State) -> int:
     return ends[-1] if step.end == "right" else ends[0]
 
 
+def before_end(step: Step, state: State) -> int:
+    """Symbol index of the passage met just before the end's own on the way to the end."""
+    end = terminal(step, state)
+    return end - 1 if step.end == "right" else end + 1
+
+
 def kink(step: Step, state: State) -> bool:
     """Whether the step's end leaves a loop of its own crossing (the passage before the end's is
     the crossing's other one)."""
-    end = terminal(step, state)
-    previous = end - 1 if step.end == "right" else end + 1
+    previous = before_end(step, state)
     return 0 <= previous < len(state) and state.passages[previous].label == step.crossings[0]
 
 
@@ -75,7 +80,7 @@ class UncrossEnd(Technique):
         end = terminal(step, state)
         s0 = obs.symbol_arc(end)
         tip = obs.symbol_arc(len(state) if right else -1)
-        previous = end - 1 if right else end + 1
+        previous = before_end(step, state)
         loop = kink(step, state)
         up_end = state.passages[end].part == "u"  # the one-hand planner's ALONG grasp, b on the end
         # Held past the crossing, lifted and carried back over it by the end's length.
