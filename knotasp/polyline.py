@@ -69,6 +69,16 @@ def turned(v: np.ndarray, angle: float) -> np.ndarray:
     return np.asarray(v) @ np.array([[c, s], [-s, c]])
 
 
+def bearing(v: np.ndarray) -> float:
+    """Angle (rad, anticlockwise from +x) of the plane vector ``v``."""
+    return float(np.arctan2(v[1], v[0]))
+
+
+def unit(angle: float) -> np.ndarray:
+    """The plane unit vector at ``angle`` rad anticlockwise from +x."""
+    return np.array([np.cos(angle), np.sin(angle)])
+
+
 def perpendicular(v: np.ndarray) -> np.ndarray:
     """``v`` turned a quarter turn anticlockwise."""
     return np.array([-v[1], v[0]])

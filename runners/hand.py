@@ -107,17 +107,14 @@ class Manipulator:
                 break
         else:
             raise self._missed("the hand could not grasp the rope")
-        turn = 0.0
+        turns = move.leg_turns(xy, tangent)
         if move.heading is not None:
-            heading = move.heading
-            turn = float(np.arctan2(heading[1], heading[0]) - np.arctan2(tangent[1], tangent[0]))
-            turn = (turn + np.pi) % (2 * np.pi) - np.pi
             # Held beside the planned place, the end is carried to the planned places shifted back
             # along ``heading`` by as much, so that it goes where it was planned to.
-            offset = clear.point(at) - clear.point(at + shift) + shift * heading
+            offset = clear.point(at) - clear.point(at + shift) + shift * move.heading
             path = [q + offset for q in path]
         for regrasp in range(p.max_retries + 1):
-            self.world.carry(path, lift=move.lift, turn=turn, glide=move.glide)
+            self.world.carry(path, lift=move.lift, turns=turns, glide=move.glide)
             if not self._unheld():
                 self.world.let_go()
                 return k + regrasp
@@ -133,6 +130,6 @@ class Manipulator:
             if not self.pick(again, top, tangent):
                 break
             targets = [xy + q for q in path]  # where the held point was to go, on the table
-            rest = targets[int(np.argmin([np.linalg.norm(t - again) for t in targets])) :]
-            path, xy = [t - again for t in rest], again
+            nearest = int(np.argmin([np.linalg.norm(t - again) for t in targets]))
+            path, turns, xy = [t - again for t in targets[nearest:]], turns[nearest:], again
         return k + regrasp + 1

@@ -107,11 +107,7 @@ class ModelRope:
             w.data.eq_active[e] = 1
         w.data.mocap_pos[self.hand_mocap] = hand
         w.data.mocap_quat[self.hand_mocap] = [1.0, 0.0, 0.0, 0.0]
-        turn = 0.0  # the hand turns about the vertical on the last leg, as ArmWorld.carry does
-        if move.heading is not None:
-            tangent = obs.tangent(move.at, p.tangent_reach)
-            turn = float(np.arctan2(move.heading[1], move.heading[0]) - np.arctan2(tangent[1], tangent[0]))
-            turn = (turn + np.pi) % (2 * np.pi) - np.pi
+        turns = move.leg_turns(target, obs.tangent(move.at, p.tangent_reach))  # as ArmWorld.carry turns
         waypoints = [hand + [0.0, 0.0, move.lift]]
         waypoints += [hand + [*np.asarray(q, dtype=float), move.lift] for q in move.path]
         last = np.asarray(move.path[-1], dtype=float)
@@ -120,9 +116,8 @@ class ModelRope:
             last = last + move.lift * leg / (np.linalg.norm(leg) + 1e-12)
         waypoints.append(hand + [*last, 0.0])
         position = hand
-        last_leg = len(waypoints) - 2  # the leg to the last carried point, before coming down
-        for k, goal in enumerate(waypoints):
-            position = self._glide(position, goal, turn if k == last_leg else 0.0)
+        for k, goal in enumerate(waypoints):  # up, the path's legs, down
+            position = self._glide(position, goal, turns[k - 1] if 0 < k <= len(turns) else 0.0)
         for i in grip:
             w.data.eq_active[self.grips[i]] = 0
         w.settle(p.model_settle)

@@ -46,7 +46,13 @@ class RunnerParams:
     square_angle: float = 50.0  # degrees: a pulled down-end whose crossing is shallower is squared up first
     square_share: float = 1.5  # times the shift that would lay the end's piece square across the other strand
     square_reach: float = 0.03  # m either side over which the crossing's strands' directions are taken
-    up_end_lift: float = 0.04  # m an up-end is lifted while carried back over its crossing
+    up_end_lift: float = 0.04  # m an up-end is lifted while swung over its crossing
+    swing_taut: float = 0.9  # share of its length from its crossing to which an up-end is drawn straight
+    swing_low: float = 0.3  # share of a swing's radius next to the crossing where the end drags on the table
+    swing_margin: float = 0.4  # rad at least between a swung end and either strand at its crossing
+    swing_leg: float = 0.52  # rad of the swing per straight leg of the hand's way
+    swing_ways: int = 7  # directions tried on each side of the end's own rope
+    swing_room: float = 0.02  # m of bare table a swung end is laid with from other rope, where it can be
     turn_over_lift: float = 0.1  # m a loop is lifted while it is turned over
 
     # --- UO_II, AO_III: a strand slid across the other strands --------------------------------

@@ -126,10 +126,12 @@ class ArmWorld(RopeWorld):
         nearest = min(free, key=lambda i: float(np.linalg.norm(verts[i] - tip)))
         return self.hand.grasp(self.model, self.data, nearest)
 
-    def carry(self, path: list[np.ndarray], lift: float = 0.0, turn: float = 0.0, glide: bool = False) -> bool:
+    def carry(
+        self, path: list[np.ndarray], lift: float = 0.0, turns: Sequence[float] = (), glide: bool = False
+    ) -> bool:
         """Move the held rope through the offsets ``path`` (m, in the plane, from where it was
-        grasped), ``lift`` m higher on the way, turning the hand by ``turn`` rad about the
-        vertical on the last leg, and put it down at the last one: straight down, or with
+        grasped), ``lift`` m higher on the way, turning the hand by ``turns[k]`` rad about the
+        vertical on leg ``k`` (none where ``turns`` is short), and put it down at the last one: straight down, or with
         ``glide`` on along the last leg as far again as it is high (the rope it trails is laid
         down taut instead of falling in a curl).  The controller watches the grasp sensor on the
         way and stops where the rope slipped out (False), not to sweep the empty fingers through it."""
@@ -137,13 +139,15 @@ class ArmWorld(RopeWorld):
         ok = True
         if self.faults.strike("slip"):  # the rope slips out of the fingers part way along the first leg
             path = [self.faults.slip_at() * np.asarray(path[0], dtype=float), *path]
+            turns = (0.0, *turns)
             slip_after = 0
         else:
             slip_after = -1
         if lift > 0:
             self.controller.move_to(start + [0.0, 0.0, lift], speed=speed)
         for k, shift in enumerate(path):
-            yaw = self.controller.yaw_cmd + turn if turn and k == len(path) - 1 else None
+            turn = turns[k] if k < len(turns) else 0.0
+            yaw = self.controller.yaw_cmd + turn if turn else None
             ok = self.controller.move_to(start + [shift[0], shift[1], lift], yaw, speed=speed) and ok
             if k == slip_after:
                 self.hand.release()

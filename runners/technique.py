@@ -13,7 +13,7 @@ from knotasp.sim.world import Camera
 from knotasp.grasps import Grasp, Node, default_grasp
 from knotasp.notation import State
 from knotasp.operations import Step
-from knotasp.polyline import turned
+from knotasp.polyline import bearing, turned
 
 
 @dataclass(frozen=True)
@@ -23,13 +23,25 @@ class Move:
     at: float
     path: list[np.ndarray]  # (2,) offsets (m) on the table through which the held point is carried
     lift: float  # m: carry it this high on the way (over the strands it passes)
-    heading: np.ndarray | None = None  # turn the hand on the way so the held rope ends up along this
+    heading: np.ndarray | None = None  # turn the hand on the last leg so the held rope ends up along this
+    pivot: np.ndarray | None = None  # or turn it on every leg so the held rope keeps pointing away from here
     glide: bool = False  # come down along the last leg, not straight down (ArmWorld.carry)
     whole: bool = False  # the end is carried all the way at once: an unsure view is met by drawing it on
 
     @property
     def length(self) -> float:
         return float(sum(np.linalg.norm(b - a) for a, b in zip([np.zeros(2), *self.path], self.path)))
+
+    def leg_turns(self, start: np.ndarray, along: np.ndarray) -> list[float]:
+        """How far (rad, anticlockwise) the hand turns about the vertical on each leg of ``path``,
+        from holding the rope at ``start`` along ``along``."""
+        turns = [0.0] * len(self.path)
+        if self.heading is not None:
+            turns[-1] = _wrapped(bearing(self.heading) - bearing(along))
+        elif self.pivot is not None:
+            bearings = [bearing(start + q - self.pivot) for q in [np.zeros(2), *self.path]]
+            turns = [_wrapped(b - a) for a, b in zip(bearings, bearings[1:])]
+        return turns
 
     def put_down(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
         """Where on the table the held point is put down, and the direction of the last leg."""
@@ -89,6 +101,15 @@ class Technique:
         """Arc of the crossing the step's end is taken out of, if it moves an end through one
         (on an unclear view the runner then pushes that end off the strand it may lie against)."""
         return None
+
+    def inside_view(self, xy: np.ndarray) -> bool:
+        """Whether ``xy`` on the table lies ``view_margin`` inside the edge of the camera's view."""
+        camera = self.context.camera
+        return bool(np.all(np.abs(xy - camera.position[:2]) <= camera.half_view - self.params.view_margin))
+
+
+def _wrapped(angle: float) -> float:
+    return (angle + np.pi) % (2 * np.pi) - np.pi
 
 
 def variants(move: Move, p: RunnerParams) -> list[Move]:

@@ -14,11 +14,13 @@ from knotasp.runners.observe import Observation  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.technique import Attempt, Context  # noqa: E402
 from knotasp.runners.techniques.uo_iv import UncrossEnd  # noqa: E402
+from knotasp.sim.world import Camera  # noqa: E402
 
 from knotasp.examples import resolve_state  # noqa: E402
 from knotasp.notation import State  # noqa: E402
 from knotasp.operations import Step  # noqa: E402
 from knotasp.planner import Problem, solve  # noqa: E402
+from knotasp.polyline import resample  # noqa: E402
 from knotasp.solver import Setting  # noqa: E402
 
 KINK = resolve_state("1u- 1l-")
@@ -102,3 +104,38 @@ def test_a_down_end_inside_a_knot_is_pulled_pull_most() -> None:
     technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
     (move,) = technique.candidates(step, knot, obs, Attempt(1, stale=True))
     assert PARAMS.pull_most != PARAMS.kink_pull and move.length == pytest.approx(PARAMS.pull_most)
+
+
+UP_KINK = resolve_state("1l+ 1u+")  # the same drawing with E_l's strand underneath: the end on top
+
+
+def up_kink_view(end: float = 0.3) -> Observation:
+    """``kink_view``'s drawing (the end 80 degrees below the strand, its own rope coming in from
+    above on the left, the loop to the right), read with the end on top, densely traced as the eye
+    traces a rope."""
+    sparse = kink_view(np.radians(80.0), end)
+    line = resample(sparse.line, 400)
+    return Observation(UP_KINK, (), line, sparse.passage_arcs, np.zeros(len(line)))
+
+
+def test_an_up_end_is_held_at_its_tip_and_swung_over_the_other_strand_clear_of_its_loop() -> None:
+    """The end trails 0.3 m behind its crossing: carried back along itself it would be laid across
+    its own loop. Swung about the crossing it goes over the other strand's free arm (E_l's, to the
+    left) and is laid between that arm and its own rope, outside the loop, well clear of both."""
+    obs = up_kink_view()
+    camera = Camera(np.array([0.0, 0.0, 0.6]), 54.0, 800, 800)
+    technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), camera, lambda _: None))
+    step = first_step(UP_KINK)
+    move = technique.next_move(step, UP_KINK, obs, Attempt(0))
+    assert obs.length - move.at == pytest.approx(PARAMS.tip_hold)
+    centre = obs.point(obs.passage_arcs[1])  # the crossing, at the origin
+    held = obs.point(move.at) - centre
+    way = np.array([held + q for q in move.path])
+    angles = np.degrees(np.arctan2(way[:, 1], way[:, 0])) % 360
+    assert np.all(np.diff(angles) < 0)  # clockwise: under the crossing's line, over E_l's arm (180 degrees)
+    margin = np.degrees(PARAMS.swing_margin)
+    assert 100 + margin <= angles[-1] <= 180 - margin  # between E_l's arm and the end's own rope
+    radii = np.linalg.norm(way, axis=1)
+    assert radii == pytest.approx(radii[0]) and radii[0] <= np.linalg.norm(held)  # about the crossing, in view
+    assert np.all(np.abs(way + centre) <= camera.half_view - PARAMS.view_margin)
+    assert move.lift == PARAMS.up_end_lift and move.whole

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import numpy as np
 from knotasp.runners.corrections import square_up
 from knotasp.runners.observe import Observation
 from knotasp.runners.technique import Attempt, Move, Technique, front_grasp, passage_index, variants
 
 from knotasp.notation import State
 from knotasp.operations import Step
+from knotasp.polyline import bearing, turned, unit
 
 
 def terminal(step: Step, state: State) -> int:
@@ -61,7 +63,7 @@ class UncrossEnd(Technique):
         moves = self._moves(step, state, obs, attempt)
         if len(moves) == 1 and not moves[0].whole:  # a pull or a squaring-up: nothing to choose
             return moves
-        if moves[0].whole and len(moves) > 1:
+        if moves[0].whole and len(moves) > 1 and state.passages[terminal(step, state)].part == "l":
             # A stalled down-end is pulled on unless the lifted carry is predicted to gain: the
             # model has called a carry harmless that tangled the end in the world (seeds 11, 17).
             moves = [moves[-1], *moves[:-1]]
@@ -87,8 +89,11 @@ class UncrossEnd(Technique):
         at = s0 + outward * min(p.near, 0.5 * abs(tip - s0))
         reach = abs(tip - at) + p.near + p.increment * (done % p.pulls)
         carry = Move(at, [-outward * reach * obs.tangent(s0, p.tangent_reach)], lift=p.up_end_lift, whole=True)
-        if up_end:
-            return [carry]
+        if up_end:  # the swing, unless it meets other rope where the carry back along the end may not
+            swing = self.swing(step, state, obs)
+            if swing is None:
+                return [carry]
+            return [swing[0], carry] if swing[1] == 0 else [carry, swing[0]]
         behind = obs.symbol_arc(previous)
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         pull = Move(hold, [-outward * self.pull(step, state, obs) * obs.tangent(hold, p.tangent_reach)], lift=0.0)
@@ -103,3 +108,72 @@ class UncrossEnd(Technique):
         # The end drawn out in one pull from behind, along its line at the crossing.
         drawn = Move(hold, [-outward * (abs(tip - s0) + p.near) * obs.tangent(s0, p.tangent_reach)], lift=0.0)
         return [pull, drawn] if done == 0 else [pull]
+
+    def swing(self, step: Step, state: State, obs: Observation) -> tuple[Move, int] | None:
+        """An up-end held near its tip, drawn straight and swung about its crossing, over the other
+        strand, onto the side its own rope comes from (carried back along itself, a long end pushed
+        its own rope into new loops: docs/runner.md, UO_IV), with the number of strands it meets on
+        the table on the way or lies across at the end; None where no way keeps in view.
+
+        Of the ways between the other strand's arms and the end's own rope, kept ``swing_margin``
+        from both and inside the camera's view, the one that passes over the fewest strands, then
+        the shortest that lays the end ``swing_room`` clear of other rope: the further it goes, the
+        tighter the end is bent back at the crossing."""
+        p, right = self.params, step.end == "right"
+        outward = 1.0 if right else -1.0
+        s0, tip = obs.symbol_arc(terminal(step, state)), obs.symbol_arc(len(state) if right else -1)
+        centre = obs.point(s0)
+        at = tip - outward * min(p.tip_hold, 0.5 * abs(tip - s0))
+        held = obs.point(at) - centre
+        start = bearing(held)
+        # Drawn straight along its chord first: a slack end would not follow the swing at the crossing.
+        radius = max(p.swing_taut * abs(at - s0), float(np.linalg.norm(held)))
+        while radius > p.near and not self.inside_view(centre + radius * unit(start)):
+            radius -= p.increment
+        other = obs.symbol_arc(passage_index(state, step.crossings[0], "l"))
+        strand = obs.tangent(other, p.tangent_reach)
+        own = bearing(-outward * obs.tangent(s0, p.tangent_reach))  # where the end's own rope comes in
+        # The rope a swing may meet: all but the end's own piece and the two strands at the crossing.
+        free = ((obs.arc - s0) * outward < -p.near) & (np.abs(obs.arc - other) > p.near)
+        rest = obs.line[free] - centre
+
+        # On the way the end rises from the crossing to the hand: it drags on the table only near the
+        # crossing, over the other strand's arm there (which it must pass) and whatever else lies there.
+        inner, low = min(p.near, 0.5 * radius), min(radius, max(p.swing_low * radius, 2 * p.near))
+        passed = ~free | (np.abs(obs.arc - other) < low)
+
+        def met(angle: float, reach: float, skip: np.ndarray) -> int:  # pieces the end meets at ``angle``
+            u = unit(angle)
+            return obs.rope.segment_hits(centre + inner * u, centre + reach * u, skip)
+
+        swings: list[tuple[int, bool, float, float]] = []  # (strands met, crowded, angle swept, sense)
+        for arm in (bearing(strand), bearing(-strand)):  # over the other strand's arm either way
+            way = 1.0 if (own - arm) % (2 * np.pi) < np.pi else -1.0  # from the arm towards the own rope
+            width = (way * (own - arm)) % (2 * np.pi)
+            for share in np.linspace(0.0, 1.0, p.swing_ways) if width > 2 * p.swing_margin else ():
+                target = arm + way * (p.swing_margin + share * (width - 2 * p.swing_margin))
+                if not self.inside_view(centre + radius * unit(target)):
+                    continue
+                swept = (way * (target - start)) % (2 * np.pi)
+                on_the_way = start + way * np.arange(p.swing_leg / 2, swept, p.swing_leg / 2)
+                strands = sum(met(a, low, passed) for a in on_the_way) + met(target, radius, ~free)
+                crowded = _room(rest, unit(target), radius) < p.swing_room
+                swings.append((strands, crowded, swept, way))
+        if not swings:
+            return None
+        strands, _, swept, way = min(swings)
+        legs = max(1, int(np.ceil(swept / p.swing_leg)))
+        straight = radius * unit(start)
+        path = [turned(straight, way * swept * k / legs) - held for k in range(1, legs + 1)]
+        if np.linalg.norm(straight - held) > p.tangent_reach:
+            path.insert(0, straight - held)
+        return Move(at, path, lift=p.up_end_lift, pivot=centre, whole=True), strands
+
+
+def _room(rope: np.ndarray, direction: np.ndarray, length: float) -> float:
+    """Distance (m) from the segment along ``direction`` from the origin, ``length`` long, to the
+    nearest of the points ``rope``."""
+    if not len(rope):
+        return float("inf")
+    along = np.clip(rope @ direction, 0.0, length)
+    return float(np.min(np.linalg.norm(rope - along[:, None] * direction, axis=1)))
