@@ -139,3 +139,21 @@ def test_an_up_end_is_held_at_its_tip_and_swung_over_the_other_strand_clear_of_i
     assert radii == pytest.approx(radii[0]) and radii[0] <= np.linalg.norm(held)  # about the crossing, in view
     assert np.all(np.abs(way + centre) <= camera.half_view - PARAMS.view_margin)
     assert move.lift == PARAMS.up_end_lift and move.whole
+
+
+def test_a_swung_end_is_turned_with_the_swing_on_every_leg() -> None:
+    """The hand keeps the held piece along the end as it swings (``Move.pivot``): on each leg it
+    turns by the change of its bearing from the crossing; a move with a heading turns on the last
+    leg only."""
+    obs = up_kink_view()
+    camera = Camera(np.array([0.0, 0.0, 0.6]), 54.0, 800, 800)
+    technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), camera, lambda _: None))
+    move = technique.next_move(first_step(UP_KINK), UP_KINK, obs, Attempt(0))
+    centre, held = obs.point(obs.passage_arcs[1]), obs.point(move.at)
+    turns = move.leg_turns(held, obs.tangent(move.at))
+    way = [held - centre, *(held + q - centre for q in move.path)]
+    bearings = np.unwrap([np.arctan2(v[1], v[0]) for v in way])
+    assert np.sum(turns) == pytest.approx(bearings[-1] - bearings[0])
+    assert all(t < 0 for t in turns[1:])  # clockwise, like the swing
+    headed = replace(move, pivot=None, heading=np.array([0.0, 1.0]))
+    assert headed.leg_turns(held, np.array([1.0, 0.0])) == [0.0] * (len(move.path) - 1) + [pytest.approx(np.pi / 2)]
