@@ -90,10 +90,11 @@ class UncrossEnd(Technique):
         reach = abs(tip - at) + p.near + p.increment * (done % p.pulls)
         carry = Move(at, [-outward * reach * obs.tangent(s0, p.tangent_reach)], lift=p.up_end_lift, whole=True)
         if up_end:  # the swing, unless it meets other rope where the carry back along the end may not
-            swing = self.swing(step, state, obs)
-            if swing is None:
+            found = self.swing(step, state, obs)
+            if found is None:
                 return [carry]
-            return [swing[0], carry] if swing[1] == 0 else [carry, swing[0]]
+            swing, strands = found
+            return [swing, carry] if strands == 0 else [carry, swing]
         behind = obs.symbol_arc(previous)
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         pull = Move(hold, [-outward * self.pull(step, state, obs) * obs.tangent(hold, p.tangent_reach)], lift=0.0)
@@ -157,7 +158,7 @@ class UncrossEnd(Technique):
                 swept = (way * (target - start)) % (2 * np.pi)
                 on_the_way = start + way * np.arange(p.swing_leg / 2, swept, p.swing_leg / 2)
                 strands = sum(met(a, low, passed) for a in on_the_way) + met(target, radius, ~free)
-                crowded = _room(rest, unit(target), radius) < p.swing_room
+                crowded = _clearance(rest, unit(target), radius) < p.swing_room
                 swings.append((strands, crowded, swept, way))
         if not swings:
             return None
@@ -170,7 +171,7 @@ class UncrossEnd(Technique):
         return Move(at, path, lift=p.up_end_lift, pivot=centre, whole=True), strands
 
 
-def _room(rope: np.ndarray, direction: np.ndarray, length: float) -> float:
+def _clearance(rope: np.ndarray, direction: np.ndarray, length: float) -> float:
     """Distance (m) from the segment along ``direction`` from the origin, ``length`` long, to the
     nearest of the points ``rope``."""
     if not len(rope):
