@@ -83,12 +83,12 @@ def score(directory: Path, show: bool) -> None:
             plain = perceive(rgb, depth, camera)
             seconds.append(time.perf_counter() - start)
             candidates = [known, *neighbours(known)] if known is not None else []
-            hyp = read_with_candidates(rgb, depth, camera, candidates) if candidates else plain
+            hyp = read_with_candidates(rgb, depth, camera, candidates, known) if candidates else plain
             stories = readings(rgb, depth, camera).states
             alone = next(iter(stories)) if len(stories) == 1 else None
             with np.load(path) as saved:  # the rig knows its rope's length
                 length = float(np.linalg.norm(np.diff(saved["vertices"], axis=0), axis=1).sum())
-            runner = observe(rgb, depth, camera, candidates, length).state
+            runner = observe(rgb, depth, camera, candidates, length, known).state
             readings_ = (("plain", plain.state), ("candidates", hyp.state), ("one story", alone), ("runner", runner))
             for name, read in readings_:
                 tallies[name][verdict(read, truth)] += 1

@@ -107,6 +107,7 @@ class Runner:
     dividing: dict[tuple[int, str], float] | None = None  # tying: D_i^u, D_i^l as fractions of the rope
     frames: list[Frame] = field(default_factory=list)
     candidates: tuple[State, ...] = ()  # the states a view may show now (see expect)
+    current: State | None = None  # the state the rope was last seen in (see expect)
 
     def __post_init__(self) -> None:
         self.context = Context(self.params, self.goal, self.world.camera, self.say, self.dividing)
@@ -128,7 +129,8 @@ class Runner:
         rope settle longer and look again; the last unclear view (``state`` None) after ``attempts``."""
         p = self.params
         for attempt in range(p.looks if attempts is None else attempts):
-            obs, rgb = self.world.look(settle=p.settle + p.settle_more * attempt, candidates=self.candidates)
+            settle = p.settle + p.settle_more * attempt
+            obs, rgb = self.world.look(settle, self.candidates, self.current)
             seen = obs.state.ascii() if obs.state is not None else "unclear: " + "; ".join(obs.ambiguous)
             self.frames.append((rgb, f"{caption} | seen {seen}"))
             if obs.state is not None:
@@ -142,6 +144,7 @@ class Runner:
         """The eye decides views it is unsure of only between ``states`` and the states one
         uncrossing move from them: what the rope can have become since the last clear view."""
         self.candidates = tuple(dict.fromkeys(x for s in states for x in (s, *neighbours(s))))
+        self.current = states[0]  # the first is the state the rope was last seen in
 
     def clear_look(self, caption: str) -> Observation:
         obs = self.look(caption, attempts=self.params.max_retries)

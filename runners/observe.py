@@ -117,10 +117,11 @@ UNSEEN_ROPE = 0.035
 
 
 def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequence[State] = (),
-            rope_length: float | None = None) -> Observation:  # fmt: skip
-    """The eye's reading; where it is unsure, the one reading of its three-branch junctions and
-    side-by-side strands whose state is among the ``candidates`` the runner expects
-    (``knotasp.sim.hypotheses``), flagged ``touching``; else no state.
+            rope_length: float | None = None, current: State | None = None) -> Observation:  # fmt: skip
+    """The eye's reading; where it is unsure, the one reading of its three-branch junctions,
+    side-by-side strands and unclear crossings whose state is among the ``candidates`` the runner
+    expects (``knotasp.sim.hypotheses.only_fit``; ``current``, the state last seen, is the only
+    one a flat crossing may confirm), flagged ``touching``; else no state.
 
     Given the rope's ``rope_length`` (m, the rig knows its rope), a plain reading whose walk
     leaves more than ``UNSEEN_ROPE`` of it out is refused: the walk went straight through a
@@ -138,7 +139,8 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
         # The reading is inferred, not seen: ``touching`` (the runner lets it decide a step only
         # as the plan's prediction, never the goal).
         ambiguous, touching = (str(why),), True
-        fit = hypotheses.only_fit(hypotheses.readings(rgb, depth, camera), candidates) if candidates else None
+        found = hypotheses.readings(rgb, depth, camera) if candidates else None
+        fit = hypotheses.only_fit(found, candidates, current) if found is not None else None
         if fit is None:
             return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
         traced = fit

@@ -87,17 +87,20 @@ class ArmWorld(RopeWorld):
             depth = self.faults.burst(depth)
         return rgb, depth
 
-    def look(self, settle: float = 0.6, candidates: Sequence[State] = ()) -> tuple[Observation, np.ndarray]:
+    def look(
+        self, settle: float = 0.6, candidates: Sequence[State] = (), current: State | None = None
+    ) -> tuple[Observation, np.ndarray]:
         """Park the arm (it hides the rope), let the rope come to rest, take a picture and read it
-        (``candidates``: the states the runner expects, see :func:`observe`); one the camera
-        spoiled (:func:`unreadable`: from the pixels alone) is taken again."""
+        (``candidates``: the states the runner expects, ``current`` the one it last saw, see
+        :func:`observe`); one the camera spoiled (:func:`unreadable`: from the pixels alone) is
+        taken again."""
         self.park()
         self.controller.hold(settle)
         for _ in range(self.check.reshoots + 1):
             rgb, depth = self.picture()
             spoiled = unreadable(rgb, depth, float(self.camera.position[2]), self.check)
             if spoiled is None:
-                return observe(rgb, depth, self.camera, candidates, self.params.length), rgb
+                return observe(rgb, depth, self.camera, candidates, self.params.length, current), rgb
             kind, why = spoiled
             self.faults.notice(kind)
             self.say(f"unreadable frame ({why}); taking it again")

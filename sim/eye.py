@@ -45,6 +45,7 @@ class SeenCrossing:
     pixel: np.ndarray  # (2,) column, row
     label: int  # relabelled, in order of first appearance
     sign: int
+    flat: bool = False  # its strands' heights were not told apart: which is on top is a story's
 
 
 # What the eye may be unsure of (:attr:`Unsure.kind`).
@@ -601,24 +602,56 @@ def passage_direction(graph: SkeletonGraph, passage: Passage2D, reach: float) ->
     return port_direction(graph, passage.exit, reach) - port_direction(graph, passage.entry, reach)
 
 
-def read_state(view: View, graph: SkeletonGraph, passages: list[Passage2D]) -> tuple[State, tuple[SeenCrossing, ...]]:
+MAX_FLAT = 2  # flat crossings read both ways at once by the candidate reader (4 readings at most)
+
+
+def read_states(
+    view: View, graph: SkeletonGraph, passages: list[Passage2D], either: frozenset[int] = frozenset()
+) -> list[tuple[State, tuple[SeenCrossing, ...]]]:
+    """The crossing state the walk's ``passages`` read, the upper strand at each crossing the
+    higher one beside it.  A crossing whose two strands the depth image does not tell apart (a
+    strand pressed into the one under it, or a loop pulled tight) is refused (FLAT), unless its
+    junction is in ``either``: then it is read both ways, one reading each (the candidate
+    reader's stories, which the expected states decide; at most ``MAX_FLAT`` such crossings)."""
     passages = [p for p in passages if p.crossing]
     visits: dict[int, list[int]] = {}
     for i, p in enumerate(passages):
         visits.setdefault(p.junction, []).append(i)
+    orders: dict[int, list[tuple[int, int]]] = {}  # junction: the (upper, lower) passages it may have
+    flat: Ambiguous | None = None
+    for junction, (i, k) in visits.items():
+        hi, hk = strand_height(view, graph, passages[i]), strand_height(view, graph, passages[k])
+        if abs(hi - hk) >= MIN_HEIGHT_GAP:
+            orders[junction] = [(i, k) if hi > hk else (k, i)]
+            continue
+        where = view.table_xy(graph.junctions[junction].centre)
+        gap = f"depth difference {abs(hi - hk) * 1000:.1f} mm below {MIN_HEIGHT_GAP * 1000:.1f} mm"
+        flat = flat or Ambiguous(FLAT, f"crossing {near(where)}: {gap}", where)
+        if junction not in either:
+            raise flat
+        orders[junction] = [(i, k), (k, i)]
+    if flat is not None and sum(len(o) > 1 for o in orders.values()) > MAX_FLAT:
+        raise flat
+    junctions, told = list(orders), frozenset(j for j, options in orders.items() if len(options) > 1)
+    return [
+        _reading(view, graph, passages, dict(zip(junctions, chosen)), told)
+        for chosen in itertools.product(*(orders[j] for j in junctions))
+    ]
+
+
+def _reading(
+    view: View,
+    graph: SkeletonGraph,
+    passages: list[Passage2D],
+    order: dict[int, tuple[int, int]],
+    flat: frozenset[int] = frozenset(),
+) -> tuple[State, tuple[SeenCrossing, ...]]:
+    """The state of ``passages`` (crossings only) with the (upper, lower) passage of each
+    crossing junction as ``order`` gives it (the ``flat`` ones as a story tells it); the sign
+    from the two strands' directions."""
     parts: dict[int, str] = {}
     signs: dict[int, int] = {}
-    for junction, (i, k) in visits.items():
-        where = view.table_xy(graph.junctions[junction].centre)
-        hi, hk = strand_height(view, graph, passages[i]), strand_height(view, graph, passages[k])
-        if abs(hi - hk) < MIN_HEIGHT_GAP:
-            raise Ambiguous(
-                FLAT,
-                f"crossing {near(where)}: depth difference {abs(hi - hk) * 1000:.1f} mm "
-                f"below {MIN_HEIGHT_GAP * 1000:.1f} mm",
-                where,
-            )
-        upper, lower = (i, k) if hi > hk else (k, i)
+    for junction, (upper, lower) in order.items():
         parts[upper], parts[lower] = "u", "l"
         d_u = passage_direction(graph, passages[upper], 1.5 * view.width)
         d_l = passage_direction(graph, passages[lower], 1.5 * view.width)
@@ -629,7 +662,9 @@ def read_state(view: View, graph: SkeletonGraph, passages: list[Passage2D]) -> t
         labels.setdefault(p.junction, len(labels) + 1)
         out.append(Passage(labels[p.junction], parts[i], signs[p.junction]))
     seen = tuple(
-        SeenCrossing(view.table_xy(graph.junctions[j].centre), graph.junctions[j].centre[::-1], label, signs[j])
+        SeenCrossing(
+            view.table_xy(graph.junctions[j].centre), graph.junctions[j].centre[::-1], label, signs[j], j in flat
+        )
         for j, label in labels.items()
     )
     return State(tuple(out)), seen
@@ -751,6 +786,11 @@ class Trace:
     state: State
     crossings: tuple[SeenCrossing, ...]
 
+    @property
+    def flat(self) -> bool:
+        """Whether a story, not the depth image, says which strand is on top at a crossing."""
+        return any(c.flat for c in self.crossings)
+
 
 @dataclass(frozen=True)
 class RopeGraph:
@@ -825,11 +865,15 @@ def every_walk(
     touching: frozenset[int] = frozenset(),
 ) -> list[Trace]:
     """Every walk from E_l that covers the rope and can be read, strands that touch followed
-    every way round (:func:`touch_pairings` with ``either``); the forced junctions in
-    ``touching`` are passed without a crossing.  Raises :class:`Ambiguous` if there is none."""
+    every way round (:func:`touch_pairings` with ``either``) and a flat crossing read both ways
+    (:func:`read_states`); the forced junctions in ``touching`` are passed without a crossing.
+    Raises :class:`Ambiguous` if there is none."""
     start = left_end(graph, clamp, view.width, view)
     choices, touches = _pairings(view, graph, False, forced, either=True)
-    walks, errors = _walks(view, graph, start, choices, touches | touching)
+    # A crossing the skeleton shows may be read both ways where it is flat; one a story made
+    # (``forced``: a rope end's tip through a strand, two strands crossing along a band) may not.
+    either = frozenset(range(len(graph.junctions))) - forced.keys()
+    walks, errors = _walks(view, graph, start, choices, touches | touching, either)
     if not walks:
         raise next((error for error in errors if not isinstance(error, Uncovered)), errors[0])
     return [Trace(view, graph, start, passages, state, crossings) for passages, (state, crossings) in walks]
@@ -884,10 +928,16 @@ def _follow(
 
 
 def _walks(
-    view: View, graph: SkeletonGraph, start: int, choices: dict[int, list[dict]], touches: frozenset[int]
+    view: View,
+    graph: SkeletonGraph,
+    start: int,
+    choices: dict[int, list[dict]],
+    touches: frozenset[int],
+    either: frozenset[int] = frozenset(),
 ) -> tuple[list, list[Ambiguous]]:
     """Every combination of the junctions' pairings walked from E_l: the walks that cover the
-    rope and can be read, with their readings, and why the others cannot."""
+    rope and can be read, with their readings (a flat crossing at a junction in ``either`` read
+    both ways, :func:`read_states`), and why the others cannot."""
     open_ = [j for j, options in choices.items() if len(options) > 1]
     if len(open_) > MAX_OPEN_TOUCHES:
         where = view.table_xy(graph.junctions[open_[0]].centre)
@@ -899,7 +949,7 @@ def _walks(
         pairing = {**fixed, **dict(zip(open_, combination))}
         try:
             passages = trace(graph, start, pairing, touches)
-            walks.append((passages, read_state(view, graph, passages)))
+            walks += [(passages, reading) for reading in read_states(view, graph, passages, either)]
         except Ambiguous as error:
             errors.append(error)
     return walks, errors

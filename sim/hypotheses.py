@@ -9,8 +9,10 @@ upper or lower as the depth image says).  Two strands that run side by side, tou
 skeleton strand between two Y junctions (a *band*): they pass each other along it without a
 crossing, or cross along it, which the side each leaves it on tells.  Every combination of
 stories over the bands and the T junctions is walked from E_l as the plain eye walks
-(:func:`knotasp.sim.eye.walk_rope`); a combination whose walk leaves rope out, or whose depth
-cannot be read, does not explain the image.  The
+(:func:`knotasp.sim.eye.walk_rope`); a combination whose walk leaves rope out does not
+explain the image.  A crossing whose strands the depth image does not tell apart (a loop pulled
+tight, a strand pressed into the one under it) is read with either on top; as two strands side
+by side can look the same, such a reading may only confirm the state last seen.  The
 runner knows which states are likely (the plan's next state, the state it came from and their
 one-step neighbours): a candidate is accepted only if it explains the image and no other
 candidate does.  Otherwise the eye stays unsure.
@@ -37,7 +39,7 @@ SIDE_REACH = 2.0  # rope widths out of a band's end at which the side each stran
 SIDE_APART = 0.5  # rope widths: the two strands there lie at least this far apart across the band's way out
 STRAIGHT_THROUGH = -0.5  # cosine: the two branches of a T's strand run on through it (120 degrees or more)
 # What the plain eye is unsure of where a T junction may be read both ways.
-READ_BOTH_WAYS = (eye.THREE_BRANCH, eye.LOOSE_ENDS, eye.UNCOVERED, eye.SHALLOW, eye.TOUCHING)
+READ_BOTH_WAYS = (eye.THREE_BRANCH, eye.LOOSE_ENDS, eye.UNCOVERED, eye.SHALLOW, eye.FLAT, eye.TOUCHING)
 NEIGHBOUR_OPS = ("UO_I", "UO_II", "UO_IV", "AO_III")  # one-step neighbours of a candidate: any uncrossing move
 
 
@@ -301,20 +303,31 @@ def readings(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Readings:
     return Readings(tuple(traces), tuple(told), first)
 
 
-def only_fit(found: Readings, candidates: Sequence[State]) -> eye.Trace | None:
-    """The reading of ``found`` whose state is one of ``candidates``, if exactly one state is."""
+def only_fit(found: Readings, candidates: Sequence[State], current: State | None = None) -> eye.Trace | None:
+    """The reading of ``found`` whose state is one of ``candidates``, if exactly one state is.
+
+    Where only readings that put a flat crossing's strands one way round (a story: the depth
+    refused to tell) give it, it must be ``current``, the state the rope was last seen in: a
+    flat crossing may be a crossing pressed flat or two strands side by side, so such a reading
+    may say that nothing changed, never what changed."""
     wanted = {c.relabelled() for c in candidates}
     fits = [t for t in found.traces if t.state.relabelled() in wanted]
-    return fits[0] if len({t.state.relabelled() for t in fits}) == 1 else None
+    if len({t.state.relabelled() for t in fits}) != 1:
+        return None
+    fit = min(fits, key=lambda t: t.flat)
+    if fit.flat and (current is None or fit.state.relabelled() != current.relabelled()):
+        return None
+    return fit
 
 
 def read_with_candidates(
-    rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequence[State]
+    rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequence[State], current: State | None = None
 ) -> eye.Perception:
     """The crossing state of the view if the plain eye reads it, or if exactly one of
-    ``candidates`` explains it (:func:`readings`); else no state, with what is unclear."""
+    ``candidates`` explains it (:func:`only_fit`, ``current`` the state last seen); else no
+    state, with what is unclear."""
     found = readings(rgb, depth, camera)
-    trace = found.traces[0] if found.unsure is None else only_fit(found, candidates)
+    trace = found.traces[0] if found.unsure is None else only_fit(found, candidates, current)
     if trace is not None:
         return eye.Perception(trace.state, [], trace.crossings)
     wanted = {c.relabelled() for c in candidates}

@@ -198,3 +198,27 @@ def test_strands_side_by_side_are_read_by_the_sides_they_leave_on_and_the_groove
     assert readings(rgb, depth, camera).states == {truth.relabelled()}
     seen = read_with_candidates(rgb, depth, camera, expected(previous))
     assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
+
+
+def test_a_kink_pulled_flat_is_read_as_the_state_it_was_last_seen_in() -> None:
+    # The last kink of a figure-eight ravel (1u+ 1l+) pulled tight: beside the crossing its two
+    # strands lie 0.1 mm apart in depth, so the plain eye cannot say which is on top. Read either
+    # way round, one reading is the state the runner last saw, and it confirms that nothing changed.
+    rgb, depth, camera, truth, previous = frame("figure-eight-s1-0056.npz")
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.FLAT
+    seen = read_with_candidates(rgb, depth, camera, expected(previous), previous)
+    assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
+    # Not knowing the state last seen, the eye takes no flat reading (see the next test).
+    assert read_with_candidates(rgb, depth, camera, expected(previous)).state is None
+
+
+def test_a_flat_crossing_never_says_what_changed() -> None:
+    # Figure-eight trial seed 0: the plain eye misread an earlier frame (eight crossings, true
+    # six), and here two strands side by side make a flat "crossing" where the true state has
+    # none. Read either way round, the view fits a state one move on from the misread one; a flat
+    # crossing may be no crossing at all, so the eye, whose last state was another, stays unsure.
+    rgb, depth, camera, truth, previous = frame("figure-eight-s0-0098.npz")
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.FLAT
+    fitting = readings(rgb, depth, camera).states & {c.relabelled() for c in expected(previous)}
+    assert fitting and truth.relabelled() not in fitting
+    assert read_with_candidates(rgb, depth, camera, expected(previous), previous).state is None
