@@ -50,6 +50,7 @@ def free_end(hand: Manipulator, end: str, crossing: float, clear: Observation, n
     right = end == "right"
     s0 = crossing - (pulled if right else -pulled)
     lo, hi = (s0, clear.length - pulled - p.end_margin) if right else (pulled + p.end_margin, s0)
+    lo, hi = np.clip([lo, hi], p.end_margin, clear.length - p.end_margin)  # never the clamped end
     arcs = np.linspace(lo, hi, 60) if hi > lo else np.array([hi])
     spot = now.unsure_at()
     s = hi if right else lo

@@ -215,7 +215,8 @@ class Runner:
                     put = None if self.hand.slipped else move.put_down(clear)
                 record.increments += 1
                 carried += p.increment
-                pulled += move.length
+                if not move.whole:  # a whole move carries the end bodily: it draws no rope along itself
+                    pulled += move.length
             obs = self.look(caption, record, attempts=p.looks_in_step)
             if self.foresight is not None:
                 self.foresight.check(obs.state)
@@ -268,7 +269,7 @@ class Runner:
                 pulled: float, unclear: int, put: tuple[np.ndarray, np.ndarray] | None) -> int | None:  # fmt: skip
         """The corrective move for a view the eye could not (or should not) decide, and its retries
         (None: none applies, the step's own move is made again).  ``unclear`` views in a row so
-        far, ``pulled`` m moved since the ``clear`` one."""
+        far, ``pulled`` m of rope drawn along itself since the ``clear`` one."""
         end = step.end or "right"  # E_l is clamped: a step that names no end leaves E_r free
         if now.out_of_view and now.state is None:
             return corrections.bring_into_view(self.hand, now, self.world.camera)
