@@ -139,8 +139,7 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
         # The reading is inferred, not seen: ``touching`` (the runner lets it decide a step only
         # as the plan's prediction, never the goal).
         ambiguous, touching = (str(why),), True
-        found = hypotheses.readings(rgb, depth, camera) if candidates else None
-        fit = hypotheses.only_fit(found, candidates, current) if found is not None else None
+        fit = hypotheses.only_fit(hypotheses.readings(rgb, depth, camera), candidates, current) if candidates else None
         if fit is None:
             return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
         traced = fit

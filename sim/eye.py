@@ -630,9 +630,10 @@ def read_states(
         if junction not in either:
             raise flat
         orders[junction] = [(i, k), (k, i)]
-    if flat is not None and sum(len(o) > 1 for o in orders.values()) > MAX_FLAT:
+    told = frozenset(j for j, options in orders.items() if len(options) > 1)
+    if flat is not None and len(told) > MAX_FLAT:
         raise flat
-    junctions, told = list(orders), frozenset(j for j, options in orders.items() if len(options) > 1)
+    junctions = list(orders)
     return [
         _reading(view, graph, passages, dict(zip(junctions, chosen)), told)
         for chosen in itertools.product(*(orders[j] for j in junctions))
@@ -644,7 +645,7 @@ def _reading(
     graph: SkeletonGraph,
     passages: list[Passage2D],
     order: dict[int, tuple[int, int]],
-    flat: frozenset[int] = frozenset(),
+    flat: frozenset[int],
 ) -> tuple[State, tuple[SeenCrossing, ...]]:
     """The state of ``passages`` (crossings only) with the (upper, lower) passage of each
     crossing junction as ``order`` gives it (the ``flat`` ones as a story tells it); the sign
