@@ -114,6 +114,11 @@ def _skeleton(rope: np.ndarray, view: eye.View) -> np.ndarray:
 # 3.0 cm at most over 109 right readings of recorded manipulation frames): the smallest curl of
 # this rope, a loop whose hole just closes, is about 2*pi*(2 radii) = 3.8 cm of it.
 UNSEEN_ROPE = 0.035
+# m the same for a reading inferred from the candidate states, which may leave out a tip slid
+# under a strand (6.1 cm at most over 136 right inferred readings of 1217 recorded frames); two
+# strands merged into one skeleton strand along a band leave out the band's length (16 cm in
+# the one wrong inferred reading of the kind, fig7 seed 3): docs/runner.md, session 28.
+UNSEEN_INFERRED = 0.1
 
 
 def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequence[State] = (),
@@ -125,8 +130,9 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
 
     Given the rope's ``rope_length`` (m, the rig knows its rope), a plain reading whose walk
     leaves more than ``UNSEEN_ROPE`` of it out is refused: the walk went straight through a
-    tangle, past a curl or crossings it did not see.  (An inferred reading may leave out a tip
-    slid under a strand; it is ``touching`` and decides nothing but the plan's prediction.)"""
+    tangle, past a curl or crossings it did not see.  An inferred reading may leave out a tip
+    slid under a strand, up to ``UNSEEN_INFERRED``, not a strand hidden beside another; it is
+    ``touching`` and decides nothing but the plan's prediction."""
     view = eye.View(depth, camera, 1.0)  # for heights only: the width is the trace's business
     rope = eye.colour_mask(rgb, eye.ROPE_HSV)
     skeleton = _skeleton(rope, view)
@@ -146,7 +152,7 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
     line, heights, marks = _polyline(traced)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
     arc = arc_length(line)
-    if rope_length is not None and not touching and rope_length - arc[-1] > UNSEEN_ROPE:
+    if rope_length is not None and rope_length - arc[-1] > (UNSEEN_INFERRED if touching else UNSEEN_ROPE):
         why = f"the walk covers {arc[-1]:.3f} m of the {rope_length:.3f} m rope: it left rope out"
         return Observation(None, (*ambiguous, why), skeleton=skeleton, out_of_view=out_of_view)
     arcs = tuple(float(arc[m]) for m in marks)

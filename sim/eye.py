@@ -479,13 +479,23 @@ def port_height(view: View, graph: SkeletonGraph, port: tuple[int, int]) -> floa
     return float(view.height(near).max()) if len(near) else None
 
 
+def lying_top(graph: SkeletonGraph, view: View) -> float:
+    """The rope top (m) of rope lying on the table: the median over the skeleton, most of
+    which is one rope on the table."""
+    return float(np.median(view.height(np.vstack([st.path for st in graph.strands]))))
+
+
 def only_touching(view: View, graph: SkeletonGraph, junction: int) -> bool:
     """No strand lies on another at ``junction``: every branch lies flat beside it (one rope
-    high, like the lowest) and the rope top at its centre stays one rope high."""
+    high, like the lowest, which lies on the table) and the rope top at its centre stays one
+    rope high.  Where every branch is lifted, each strand lies on the other somewhere in the
+    junction: two crossings close together (a clasp), not a touch."""
     heights = [port_height(view, graph, port) for port in graph.ports(junction)]
     if None in heights:
         return False
     low = min(heights)
+    if low - lying_top(graph, view) >= MIN_HEIGHT_GAP:
+        return False
     top = view.top_near(graph.junctions[junction].centre, view.width)
     return max(heights) - low < MIN_HEIGHT_GAP and top < TOUCH_HEIGHT * low
 

@@ -107,7 +107,7 @@ def stems(graph: eye.SkeletonGraph, junction: int, view: eye.View) -> list[tuple
         return []
     dirs = {p: eye.port_direction(graph, p, 1.5 * view.width) for p in ports}
     heights = {p: eye.port_height(view, graph, p) for p in ports}
-    broad, lying, run = side_by_side(graph, view), lying_top(graph, view), int(GROOVE_RUN * view.width)
+    broad, lying, run = side_by_side(graph, view), eye.lying_top(graph, view), int(GROOVE_RUN * view.width)
 
     def groove(port: tuple[int, int]) -> bool:
         path = graph.leaving(port)
@@ -123,12 +123,6 @@ def stems(graph: eye.SkeletonGraph, junction: int, view: eye.View) -> list[tuple
         if heights[high] - heights[low] < eye.MIN_HEIGHT_GAP or on_table:
             out.append(stem)
     return out
-
-
-def lying_top(graph: eye.SkeletonGraph, view: eye.View) -> float:
-    """The rope top (m) of rope lying on the table: the median over the skeleton, most of
-    which is one rope on the table."""
-    return float(np.median(view.height(np.vstack([st.path for st in graph.strands]))))
 
 
 def side_by_side(graph: eye.SkeletonGraph, view: eye.View) -> Callable[[np.ndarray], bool]:
@@ -209,7 +203,7 @@ def _merge(graph: eye.SkeletonGraph, strand: int, view: eye.View) -> tuple[eye.S
         if k != strand
     ]
     inward = [eye.port_direction(graph, (strand, side), 1.5 * view.width) for side in (0, 1)]
-    stacked = float(view.height(path).max()) >= eye.TOUCH_HEIGHT * lying_top(graph, view)
+    stacked = float(view.height(path).max()) >= eye.TOUCH_HEIGHT * eye.lying_top(graph, view)
     return eye.SkeletonGraph(junctions, strands), Band(a, (path[0], path[-1]), (-inward[0], -inward[1]), stacked)
 
 

@@ -91,6 +91,49 @@ def test_a_walk_that_leaves_rope_out_is_refused() -> None:
     assert seen.state is None and "left rope out" in seen.ambiguous[-1]
 
 
+def test_an_inferred_reading_that_leaves_a_strand_out_is_refused() -> None:
+    """The first swing of a fig7 ravel laid the end along a strand for 11 cm, touching it: the
+    skeleton made the two strands one, and a story of the T where the end met the strand read
+    the plan's next state, two crossings, where three are true. That walk left 16 cm of the rope
+    out, far more than a tip slid under a strand, so the runner's eye is unsure."""
+    from knotasp.runners.observe import UNSEEN_INFERRED, observe
+
+    name = "fig7-s3-0064.npz"
+    rgb, depth, camera, truth, previous = frame(name)
+    told = read_with_candidates(rgb, depth, camera, expected(previous), previous).state
+    assert told is not None and told.size < truth.size  # what the rule is for
+    seen = observe(rgb, depth, camera, expected(previous), rope_length(name), previous)
+    assert seen.state is None and "left rope out" in seen.ambiguous[-1]
+    assert rope_length(name) - observe(rgb, depth, camera, expected(previous)).length > UNSEEN_INFERRED
+
+
+def test_a_junction_whose_every_branch_is_lifted_is_no_touch() -> None:
+    """A swing in a fig7 ravel laid the end's tip beside a crossing, on the strand next to it:
+    two crossings and the tip in one junction of four branches. Each strand lies on the other
+    somewhere inside it, so every branch is a rope higher than the table, level with the others:
+    compared with the lowest branch it looked like strands touching, and the walk read the kink
+    ``1l- 1u-`` for three crossings. Compared with the rope lying on the table, it is no touch."""
+    name = "fig7-s6-0050.npz"
+    rgb, depth, camera, truth, previous = frame(name)
+    seen = eye.rope_graph(rgb, depth, camera)
+    lifted = [j for j in range(len(seen.graph.junctions)) if len(seen.graph.ports(j)) == 4]
+    lowest = [min(eye.port_height(seen.view, seen.graph, p) for p in seen.graph.ports(j)) for j in lifted]
+    assert max(lowest) - eye.lying_top(seen.graph, seen.view) > eye.MIN_HEIGHT_GAP  # what the rule is for
+    read = eye.perceive(rgb, depth, camera).state
+    assert read is None or read.relabelled() == truth.relabelled()
+
+
+@pytest.mark.xfail(strict=True, reason="an end laid along a strand past its crossing is paired the wrong way round")
+def test_an_end_laid_along_a_strand_past_its_crossing_is_not_misread() -> None:
+    """The first swing of a fig7 ravel laid the end across a strand and on along it, touching,
+    for about a centimetre (two parallel skeleton strands between a crossing and a touch). Which
+    of the two lies on which side is noise, and the plain eye pairs the touch the wrong way
+    round (docs/runner.md, session 28: reading every pairing there made other frames wrong)."""
+    rgb, depth, camera, truth, _ = frame("fig7-s8-0009.npz")
+    read = eye.perceive(rgb, depth, camera).state
+    assert read is None or read.relabelled() == truth.relabelled()
+
+
 def test_a_tip_just_under_a_strand_cannot_be_decided_and_stays_unsure() -> None:
     # The right end's tip is tucked under a strand (the strand lifted 3 mm over it). Whether
     # its last vertex is past the strand's centre line (a crossing: the true state) or short
