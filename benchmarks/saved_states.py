@@ -8,8 +8,9 @@
 until its first step planned from ``--state`` (compared relabelled), and saves the simulator's
 whole state there (``mj_getState``) as ``DIR/SEED.npy``.  ``replay`` sets that state in a fresh
 world of the same seed and lets the runner of today's code go from ``--state`` to the straight
-rope, so that one hard step can be tried on the ropes trials really reach, many times, without
-the steps before it, with the runner's parameters as ``--set`` gives them.  Each line gives the
+rope (with ``--first-step``, through its first step only: did it reach the planned state), so
+that one hard step can be tried on the ropes trials really reach, many times, without the steps
+before it, with the runner's parameters as ``--set`` gives them.  Each line gives the
 true final state, the steps' increments and retries, and the wall and simulated time; a seed
 whose ravel never meets the state is reported and skipped.
 """
@@ -45,7 +46,8 @@ SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 class Reached(Exception):
-    """The ravel is about to execute a step planned from the state looked for."""
+    """The ravel is about to execute a step planned from the state looked for (or, replaying
+    one step, has executed it)."""
 
 
 def trial_world(knot: State, seed: int) -> ArmWorld:
@@ -80,17 +82,30 @@ def capture(knot: State, state: State, seed: int, path: Path) -> str:
     return f"never met {state.ascii()}: {result.message}"
 
 
-def replay(knot: State, state: State, seed: int, path: Path, params: RunnerParams) -> dict:
+def _stop(world: ArmWorld, steps: int) -> None:
+    raise Reached
+
+
+def replay(knot: State, state: State, seed: int, path: Path, params: RunnerParams, first_step: bool = False) -> dict:
     world = trial_world(knot, seed)
     mujoco.mj_setState(world.model, world.data, np.load(path), SPEC)
     mujoco.mj_forward(world.model, world.data)
     runner = Runner(world, RAVEL, STRAIGHT, "shape", params=params)
     start, simulated = time.perf_counter(), world.data.time
-    result = runner.run(runner.plan_from(state))
+    plan = runner.plan_from(state)
+    goal = plan.states[1] if first_step else STRAIGHT
+    if first_step:  # the run ends when the first step does: with the planned state or another
+        runner.between_steps = _stop
+    try:
+        result = runner.run(plan)
+    except Reached:
+        result = runner.result
+    true = true_state(world.vertices())
     row = {
         "seed": seed,
-        "success": result.success,
-        "true": true_state(world.vertices()).ascii(),
+        "success": true.relabelled() == goal.relabelled(),
+        "true": true.ascii(),
+        "seen": result.steps[-1].after.ascii() if result.steps and result.steps[-1].after else None,
         "message": result.message,
         "steps": [(r.step.op, r.increments, r.retries) for r in result.steps],
         "wall_s": round(time.perf_counter() - start, 1),
@@ -108,6 +123,7 @@ def main() -> None:
     parser.add_argument("--seeds", default="0")
     parser.add_argument("--dir", default="saved_states")
     parser.add_argument("--json", action="store_true", help="one JSON object per seed")
+    parser.add_argument("--first-step", action="store_true", help="replay: stop after the first step")
     parser.add_argument("--set", type=runner_setting, action="append", default=[], metavar="NAME=VALUE",
                         help="replay: set a runner parameter (runners/params.py), e.g. pull_most=0.05")  # fmt: skip
     args = parser.parse_args()
@@ -123,12 +139,13 @@ def main() -> None:
         if not path.exists():
             print(f"seed {seed}: no saved state in {path}", flush=True)
             continue
-        row = replay(knot, state, seed, path, params)
+        row = replay(knot, state, seed, path, params, args.first_step)
         replayed += 1
-        done += row["success"] and row["true"] == STRAIGHT.ascii()
+        done += row["success"]
         print(json.dumps(row) if args.json else f"seed {seed}: {row}", flush=True)
     if args.mode == "replay":
-        print(f"{done} of {replayed} replayed seeds reached the straight rope (true state)")
+        reached = "the first step's planned state" if args.first_step else "the straight rope"
+        print(f"{done} of {replayed} replayed seeds reached {reached} (true state)")
 
 
 if __name__ == "__main__":
