@@ -12,7 +12,9 @@ rope (with ``--first-step``, through its first step only: did it reach the plann
 that one hard step can be tried on the ropes trials really reach, many times, without the steps
 before it, with the runner's parameters as ``--set`` gives them.  Each line gives the
 true final state, the steps' increments and retries, and the wall and simulated time; a seed
-whose ravel never meets the state is reported and skipped.
+whose ravel never meets the state is reported and skipped.  ``free_end_m`` is the true length
+of rope from the first step's end to its nearest crossing at the saved state: an end longer
+than the loop it must be laid in is the failure docs/runner.md, session 29, measures.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ from knotasp.drawing import draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
 from knotasp.notation import State  # noqa: E402
 from knotasp.planner import Problem  # noqa: E402
+from knotasp.polyline import arc_length, self_crossings  # noqa: E402
 from knotasp.sim_commands import runner_setting  # noqa: E402
 from knotasp.solver import Setting  # noqa: E402
 
@@ -82,6 +85,18 @@ def capture(knot: State, state: State, seed: int, path: Path) -> str:
     return f"never met {state.ascii()}: {result.message}"
 
 
+def free_end(vertices: np.ndarray, end: str) -> float:
+    """True length (m) of rope from the end ``end`` ("left" or "right") to its nearest crossing
+    in the table's projection: how far a step on that end must take it (0 if none)."""
+    xy = vertices[:, :2]
+    params = [p for s, t, _ in self_crossings(xy) for p in (s, t)]
+    if not params:
+        return 0.0
+    arc = arc_length(xy)
+    at = float(np.interp(max(params) if end == "right" else min(params), np.arange(len(arc)), arc))
+    return arc[-1] - at if end == "right" else at
+
+
 def _stop(world: ArmWorld, steps: int) -> None:
     raise Reached
 
@@ -93,6 +108,7 @@ def replay(knot: State, state: State, seed: int, path: Path, params: RunnerParam
     runner = Runner(world, RAVEL, STRAIGHT, "shape", params=params)
     start, simulated = time.perf_counter(), world.data.time
     plan = runner.plan_from(state)
+    end = free_end(world.vertices(), plan.steps[0].end or "right")
     goal = plan.states[1] if first_step else STRAIGHT
     if first_step:  # the run ends when the first step does: with the planned state or another
         runner.between_steps = _stop
@@ -106,6 +122,7 @@ def replay(knot: State, state: State, seed: int, path: Path, params: RunnerParam
         "success": true.relabelled() == goal.relabelled(),
         "true": true.ascii(),
         "seen": result.steps[-1].after.ascii() if result.steps and result.steps[-1].after else None,
+        "free_end_m": round(end, 3),
         "message": result.message,
         "steps": [(r.step.op, r.increments, r.retries) for r in result.steps],
         "wall_s": round(time.perf_counter() - start, 1),
