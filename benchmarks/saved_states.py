@@ -34,13 +34,13 @@ from knotasp.runners.execute import Runner, first_plan  # noqa: E402
 from knotasp.runners.params import RunnerParams, with_settings  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
 from knotasp.runners.trials import TRIAL_START, trial_params  # noqa: E402
-from knotasp.sim.truth import true_state  # noqa: E402
+from knotasp.sim.truth import passage_arcs, true_state  # noqa: E402
 
 from knotasp.drawing import draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
 from knotasp.notation import State  # noqa: E402
 from knotasp.planner import Problem  # noqa: E402
-from knotasp.polyline import arc_length, self_crossings  # noqa: E402
+from knotasp.polyline import arc_length  # noqa: E402
 from knotasp.sim_commands import runner_setting  # noqa: E402
 from knotasp.solver import Setting  # noqa: E402
 
@@ -88,13 +88,10 @@ def capture(knot: State, state: State, seed: int, path: Path) -> str:
 def free_end(vertices: np.ndarray, end: str) -> float:
     """True length (m) of rope from the end ``end`` ("left" or "right") to its nearest crossing
     in the table's projection: how far a step on that end must take it (0 if none)."""
-    xy = vertices[:, :2]
-    params = [p for s, t, _ in self_crossings(xy) for p in (s, t)]
-    if not params:
+    arcs = passage_arcs(vertices)
+    if not arcs:
         return 0.0
-    arc = arc_length(xy)
-    at = float(np.interp(max(params) if end == "right" else min(params), np.arange(len(arc)), arc))
-    return arc[-1] - at if end == "right" else at
+    return float(arc_length(vertices[:, :2])[-1] - arcs[-1]) if end == "right" else arcs[0]
 
 
 def _stop(world: ArmWorld, steps: int) -> None:

@@ -16,13 +16,11 @@ import numpy as np
 from knotasp.runners.observe import Observation
 from knotasp.runners.params import RunnerParams
 from knotasp.runners.technique import Move
-from knotasp.sim.truth import true_state
+from knotasp.sim.truth import passage_arcs, true_state
 from knotasp.sim.world import ROPE, Camera, RopeWorld, WorldParams
 
 from knotasp.drawing import Crossing, Drawing
 from knotasp.notation import State
-from knotasp.polyline import Polyline
-from knotasp.random_states import self_intersections
 
 HAND = "model_hand"
 
@@ -134,12 +132,8 @@ class ModelRope:
         verts = self.world.vertices()
         xy = verts[:, :2]
         state = true_state(verts)
-        line = Polyline(xy)
-        index = np.arange(len(xy), dtype=float)
-        at = sorted(a for s, t, _ in self_intersections(xy) for a in (s, t))
-        arcs = tuple(float(np.interp(a, index, line.arc)) for a in at)
         heights = verts[:, 2] + self.world_params.radius
-        return Observation(state, (), xy, arcs, heights, np.column_stack([xy, heights]))
+        return Observation(state, (), xy, passage_arcs(verts), heights, np.column_stack([xy, heights]))
 
     def _glide(self, start: np.ndarray, goal: np.ndarray, turn: float = 0.0) -> np.ndarray:
         """Move the hand from ``start`` to ``goal`` at the hand's speed, turning it by ``turn``

@@ -15,7 +15,7 @@ pytest.importorskip("cv2")
 
 from knotasp.sim.eye import perceive  # noqa: E402
 from knotasp.sim.scene import scene_report  # noqa: E402
-from knotasp.sim.truth import true_state  # noqa: E402
+from knotasp.sim.truth import passage_arcs, true_state  # noqa: E402
 from knotasp.sim.world import Camera, RopeWorld, WorldParams, chord_walk, sized_for  # noqa: E402
 
 from knotasp.drawing import Drawing, draw_curve  # noqa: E402
@@ -72,6 +72,13 @@ def test_true_state_reads_heights() -> None:
     flipped[:, 2] = 0.006 - flipped[:, 2]  # every crossing the other way up: part and sign change
     other = [f"{p.label}{'l' if p.upper else 'u'}{'-' if p.sign > 0 else '+'}" for p in state.relabelled()]
     assert true_state(flipped).ascii() == " ".join(other)
+
+
+def test_passage_arcs_lie_where_the_rope_crosses_itself() -> None:
+    """A rope that runs 2 m, up 1, back 1 and down 2 crosses itself once, 1 m and 5 m along it."""
+    rope = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [2.0, 1.0, 0.0], [1.0, 1.0, 0.0], [1.0, -1.0, 0.0]])
+    assert passage_arcs(rope) == pytest.approx((1.0, 5.0))
+    assert passage_arcs(rope[:3]) == ()
 
 
 def test_shallow_crossing_is_ambiguous() -> None:
