@@ -40,7 +40,11 @@ class RunnerParams:
     # --- UO_IV: an end taken out of its crossing -----------------------------------------------
     increment: float = 0.02  # m per increment: small enough not to overshoot the next state
     pull_most: float = 0.02  # m a down-end is pulled back by at a time (less where less of it is left)
-    kink_pull: float = 0.05  # m the same for a kink's end, which trails the rest of the rope behind it
+    kink_pull: float = 0.05  # m the same for a kink's end, or one that trails more than ``long_end`` behind it
+    long_end: float = 0.15  # m of down-end past its crossing beyond which it is pulled ``kink_pull`` at a time
+    pull_turn: float = 1.05  # rad at most that a down-end's pull is turned off its line to draw it clear of rope
+    pull_turns: int = 3  # steps in which it is turned, each way
+    pull_clear: float = 0.01  # m of table kept bare between the drawn piece and other rope, where it can be
     near: float = 0.03  # m from a crossing at which the rope is held: the 2.4 cm pads must miss the other strand
     pulls: int = 12  # increments of pulling a down-end before lifting the end instead
     square_angle: float = 50.0  # degrees: a pulled down-end whose crossing is shallower is squared up first

@@ -13,7 +13,7 @@ from knotasp.runners.corrections import square_up  # noqa: E402
 from knotasp.runners.observe import Observation  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.technique import Attempt, Context  # noqa: E402
-from knotasp.runners.techniques.uo_iv import UncrossEnd  # noqa: E402
+from knotasp.runners.techniques.uo_iv import UncrossEnd, pull_way  # noqa: E402
 from knotasp.sim.world import Camera  # noqa: E402
 
 from knotasp.examples import resolve_state  # noqa: E402
@@ -91,19 +91,48 @@ def test_a_kinks_pull_is_kink_pull_long_or_just_what_draws_the_tip_out(end: floa
     assert move.length == pytest.approx(0.04 if end == 0.3 else end + params.near)
 
 
-def test_a_down_end_inside_a_knot_is_pulled_pull_most() -> None:
+@pytest.mark.parametrize(("points", "long"), [(33, False), (40, True)])
+def test_a_down_end_is_pulled_pull_most_unless_it_trails_long_end(points: int, long: bool) -> None:
     """An end whose crossing is not its own loop's (the overhand's last passage, ``3l-``) is
-    pulled ``pull_most`` at a time; only a kink's end, trailing the rest of the rope, is pulled
-    ``kink_pull``."""
+    pulled ``pull_most`` at a time while it is short; one that trails more than ``long_end``
+    behind its crossing is pulled ``kink_pull``, as a kink's end is."""
     knot = resolve_state("overhand")
     step = first_step(knot)
     assert step.end == "right" and knot.passages[-1].part == "l"
-    line = np.array([(0.02 * k, 0.03 * (k % 2)) for k in range(40)])
+    line = np.array([(0.02 * k, 0.03 * (k % 2)) for k in range(points)])
     arcs = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
     obs = Observation(knot, (), line, tuple(float(a) for a in arcs[4:34:5]), np.zeros(len(line)))
+    assert (obs.length - obs.passage_arcs[-1] > PARAMS.long_end) == long
     technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
     (move,) = technique.candidates(step, knot, obs, Attempt(1, stale=True))
-    assert PARAMS.pull_most != PARAMS.kink_pull and move.length == pytest.approx(PARAMS.pull_most)
+    assert PARAMS.pull_most != PARAMS.kink_pull
+    assert move.length == pytest.approx(PARAMS.kink_pull if long else PARAMS.pull_most)
+
+
+def test_a_down_ends_pull_is_turned_off_rope_that_lies_beside_its_way() -> None:
+    """The end comes in along +x to its crossing at the origin (the other strand along y) and goes
+    on along +x; another strand's bend lies 5 mm beside the way back, 6 cm behind the crossing.
+    Pulled straight back, the drawn piece would be laid against it; the pull is turned by the
+    least of its steps that keeps ``pull_clear`` from it, away from it (to +y)."""
+    corners = [(0.0, 0.15), (0.0, -0.1), (-0.06, -0.1), (-0.06, -0.005), (-0.15, -0.05), (-0.3, -0.05),
+               (-0.3, 0.0), (0.0, 0.0), (0.3, 0.0)]  # fmt: skip
+    line = resample(np.array(corners), 3000)
+    arcs = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+    other, s0 = 0.15, float(arcs[-1]) - 0.3
+    obs = Observation(KINK, (), line, (other, s0), np.zeros(len(line)))
+    length, hold = PARAMS.kink_pull, s0 - PARAMS.near
+    way = pull_way(obs, s0, hold, other, 1.0, length, PARAMS)
+    assert np.degrees(np.arctan2(way[1], -way[0])) == pytest.approx(np.degrees(PARAMS.pull_turn) / PARAMS.pull_turns)
+    bend = np.array([-0.06, -0.005])
+    chord = obs.point(hold) + length * np.array([-1.0, 0.0])  # where straight back would lay it
+    assert _off_line(chord, bend) < PARAMS.pull_clear
+    assert _off_line(obs.point(hold) + length * way, bend) >= PARAMS.pull_clear
+
+
+def _off_line(through: np.ndarray, point: np.ndarray) -> float:
+    """Distance (m) of ``point`` from the line through the origin and ``through``."""
+    d = through / np.linalg.norm(through)
+    return float(abs(d[0] * point[1] - d[1] * point[0]))
 
 
 UP_KINK = resolve_state("1l+ 1u+")  # the same drawing with E_l's strand underneath: the end on top

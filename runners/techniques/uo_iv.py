@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from knotasp.runners.corrections import square_up
 from knotasp.runners.observe import Observation
+from knotasp.runners.params import RunnerParams
 from knotasp.runners.technique import Attempt, Move, Technique, front_grasp, passage_index, variants
 
 from knotasp.notation import State
@@ -44,11 +45,13 @@ class UncrossEnd(Technique):
         return abs(tip - obs.symbol_arc(terminal(step, state)))
 
     def pull(self, step: Step, state: State, obs: Observation) -> float:
-        """Length (m) of one pull of a down-end from behind its crossing: ``pull_most`` (at a kink
-        ``kink_pull``), or just what draws the tip out to where the rope is held (what longer
-        pulls gain and cost: docs/runner.md, UO_IV)."""
-        most = self.params.kink_pull if kink(step, state) else self.params.pull_most
-        return min(most, self.remaining(step, state, obs) + self.params.near)
+        """Length (m) of one pull of a down-end from behind its crossing: ``pull_most``, or
+        ``kink_pull`` where the end trails more than ``long_end`` of rope behind it (a kink's end
+        always does), or just what draws the tip out to where the rope is held (what longer pulls
+        gain and cost: docs/runner.md, UO_IV)."""
+        p, rest = self.params, self.remaining(step, state, obs)
+        most = p.kink_pull if kink(step, state) or rest > p.long_end else p.pull_most
+        return min(most, rest + p.near)
 
     def end_crossing(self, step: Step, state: State, obs: Observation) -> float:
         return obs.symbol_arc(terminal(step, state))
@@ -96,12 +99,13 @@ class UncrossEnd(Technique):
             swing, strands = found
             return [swing, carry] if strands == 0 else [carry, swing]
         behind = obs.symbol_arc(previous)
+        upper = obs.symbol_arc(passage_index(state, step.crossings[0], "u"))
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
-        pull = Move(hold, [-outward * self.pull(step, state, obs) * obs.tangent(hold, p.tangent_reach)], lift=0.0)
-        other = obs.symbol_arc(passage_index(state, step.crossings[0], "u"))
-        shallow = obs.crossing_angle(s0, other, p.square_reach) < p.square_angle
+        length = self.pull(step, state, obs)
+        pull = Move(hold, [length * pull_way(obs, s0, hold, upper, outward, length, p)], lift=0.0)
+        shallow = obs.crossing_angle(s0, upper, p.square_reach) < p.square_angle
         if done and shallow and not attempt.stale and abs(tip - s0) > 2 * p.near:
-            pull = square_up(obs, s0, other, outward, p)  # the pulls closed the crossing: opened first
+            pull = square_up(obs, s0, upper, outward, p)  # the pulls closed the crossing: opened first
         if loop:
             return [pull]  # a kink: pulled through alone (docs/runner.md, UO_IV)
         if done >= p.pulls and not attempt.shortening:
@@ -169,6 +173,29 @@ class UncrossEnd(Technique):
         if np.linalg.norm(straight - held) > p.tangent_reach:
             path.insert(0, straight - held)
         return Move(at, path, lift=p.up_end_lift, pivot=centre, whole=True), strands
+
+
+def pull_way(obs: Observation, s0: float, hold: float, other: float, outward: float, length: float,
+             p: RunnerParams) -> np.ndarray:  # fmt: skip
+    """Unit direction in which a down-end held at arc ``hold`` is pulled ``length`` back through
+    its crossing at arc ``s0`` (the other strand's passage at arc ``other``): back along the rope
+    at the hold, turned by the least of ``pull_turns`` steps up to ``pull_turn`` either way that
+    lays the drawn piece, from the crossing to where the hold ends up, ``pull_clear`` from other
+    rope; straight back where none does.  Pulled straight on a curved piece, the drawn rope cuts
+    across the loop behind the crossing and over what lies there (docs/runner.md, UO_IV)."""
+    back = -outward * obs.tangent(hold, p.tangent_reach)
+    behind = (obs.arc - s0) * outward
+    # All rope but the end's piece being drawn and the other strand's arms at the crossing.
+    rest = obs.line[((behind < -(2 * p.near + length)) | (behind > p.near)) & (np.abs(obs.arc - other) > p.near)]
+    centre, held = obs.point(s0), obs.point(hold)
+    for k in range(p.pull_turns + 1):
+        for sense in (1.0, -1.0) if k else (1.0,):
+            way = turned(back, sense * k * p.pull_turn / max(p.pull_turns, 1))
+            chord = held + length * way - centre
+            reach = float(np.linalg.norm(chord))
+            if _clearance(rest - centre, chord / reach, reach) >= p.pull_clear:
+                return way
+    return back
 
 
 def _clearance(rope: np.ndarray, direction: np.ndarray, length: float) -> float:
