@@ -118,6 +118,7 @@ def keep(directory: Path, names: list[str], target: Path) -> None:
     last clear reading before it in its run (the state a runner would have)."""
     from knotasp.sim.eye import perceive
 
+    target.mkdir(parents=True, exist_ok=True)
     for name in names:
         run, index = name.removesuffix(".npz").rsplit("-", 1)
         previous = None

@@ -911,11 +911,24 @@ def _pairings(
             try:
                 choices[j] = [pair_ports(graph, j, 1.5 * width, view.table_xy(junction.centre))]
             except Ambiguous:
+                # The candidate reader reads a shallow crossing as a crossing (the expected
+                # states decide): its strands alternate round it and run on through it.
                 by_height = depth_pairing(view, graph, j, 1.5 * width)
-                if by_height is None:
+                through = through_pairing(graph, j, 1.5 * width) if either and len(ports) == 4 else None
+                if by_height is None and through is None:
                     raise
-                choices[j] = [by_height]
+                choices[j] = [by_height or through]
     return choices, frozenset(touches)
+
+
+def through_pairing(graph: SkeletonGraph, junction: int, reach: float) -> Pairing | None:
+    """The four ports of a junction paired as a crossing's strands, each with the port opposite
+    it round the junction, if both strands then run on through it bending less than 60 degrees
+    on the whole (else None: a clasp, two crossings the skeleton made one, pairs neighbours)."""
+    (a, b, c, d), dirs = ports_around(graph, junction, reach)
+    if float(dirs[a] @ dirs[c]) + float(dirs[b] @ dirs[d]) > -1.0:
+        return None
+    return {a: c, c: a, b: d, d: b}
 
 
 MAX_OPEN_TOUCHES = 3  # touches with two possible pairings tried together (2**3 walks at most)

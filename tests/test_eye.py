@@ -255,6 +255,17 @@ def test_a_kink_pulled_flat_is_read_as_the_state_it_was_last_seen_in() -> None:
     assert read_with_candidates(rgb, depth, camera, expected(previous)).state is None
 
 
+def test_a_shallow_crossing_is_read_as_a_crossing_by_checking_the_expected_states() -> None:
+    # Figure-eight trial seed 1 (session 30): the last kink's strands meet nearly in line, and
+    # over no reach do their branches pair straighter one way than the other, nor does the
+    # depth pair them. Its strands must alternate round it, as a crossing's do; read so, one
+    # expected state explains the view, the kink it is.
+    rgb, depth, camera, truth, previous = frame("figure-eight-s1-0045.npz")
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.SHALLOW
+    seen = read_with_candidates(rgb, depth, camera, expected(previous), previous)
+    assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
+
+
 def test_a_flat_crossing_never_says_what_changed() -> None:
     # Figure-eight trial seed 0: the plain eye misread an earlier frame (eight crossings, true
     # six), and here two strands side by side make a flat "crossing" where the true state has
