@@ -249,6 +249,7 @@ def port_direction(graph: SkeletonGraph, port: tuple[int, int], reach: float) ->
 
 PAIR_REACHES = (1.0, 2.0, 3.0)  # multiples of ``reach`` tried in turn by :func:`pair_ports`
 PAIR_MARGIN = 0.25  # the best pairing must be straighter than the next by this much (sum of cosines)
+THROUGH = -1.0  # sum of cosines at most: two strands run on through a crossing, bending < 60 degrees on the whole
 
 
 def pair_ports(
@@ -289,7 +290,7 @@ def _pair_ports(
         options.append((bend, ((first, partner), (rest[0], rest[1]))))
     options.sort(key=lambda o: o[0])
     (bend, pairs), (runner_up, _) = options[0], options[1]
-    if bend > -1.0:
+    if bend > THROUGH:
         raise Ambiguous(SHALLOW, f"crossing {near(where)}: the strands bend more than 60 degrees in it", where)
     if runner_up - bend < PAIR_MARGIN:
         raise Ambiguous(SHALLOW, f"crossing {near(where)}: too shallow to tell which branch continues which", where)
@@ -913,11 +914,12 @@ def _pairings(
             except Ambiguous:
                 # The candidate reader reads a shallow crossing as a crossing (the expected
                 # states decide): its strands alternate round it and run on through it.
-                by_height = depth_pairing(view, graph, j, 1.5 * width)
-                through = through_pairing(graph, j, 1.5 * width) if either and len(ports) == 4 else None
-                if by_height is None and through is None:
+                pairing = depth_pairing(view, graph, j, 1.5 * width)
+                if pairing is None and either and len(ports) == 4:
+                    pairing = through_pairing(graph, j, 1.5 * width)
+                if pairing is None:
                     raise
-                choices[j] = [by_height or through]
+                choices[j] = [pairing]
     return choices, frozenset(touches)
 
 
@@ -926,7 +928,7 @@ def through_pairing(graph: SkeletonGraph, junction: int, reach: float) -> Pairin
     it round the junction, if both strands then run on through it bending less than 60 degrees
     on the whole (else None: a clasp, two crossings the skeleton made one, pairs neighbours)."""
     (a, b, c, d), dirs = ports_around(graph, junction, reach)
-    if float(dirs[a] @ dirs[c]) + float(dirs[b] @ dirs[d]) > -1.0:
+    if float(dirs[a] @ dirs[c]) + float(dirs[b] @ dirs[d]) > THROUGH:
         return None
     return {a: c, c: a, b: d, d: b}
 
