@@ -56,6 +56,7 @@ THREE_BRANCH = "three-branch junction"  # a rope end against or on a strand, or 
 UNCOVERED = "uncovered rope"  # the walk from E_l left some rope out
 SHALLOW = "shallow crossing"  # which branch continues which is not clear from the directions
 FLAT = "flat crossing"  # upper and lower strands not told apart by the depth image
+TWO_IN_ONE = "two crossings in one junction"  # a strand lies on another at two places apart in it
 TOUCHING = "touching strands"  # strands that touch can be followed in ways that read differently
 CIRCLE = "closed loop"  # a loop of rope without a junction, or a walk in a circle
 OTHER = "unclear"  # raised with a detail only (callers outside the eye)
@@ -501,6 +502,40 @@ def only_touching(view: View, graph: SkeletonGraph, junction: int) -> bool:
     return max(heights) - low < MIN_HEIGHT_GAP and top < TOUCH_HEIGHT * low
 
 
+SIDE_BY_SIDE = 1.5  # times one rope's breadth: rope this broad is two strands touching along it
+# Rope widths: a junction's own rope reaches this far beyond its branch points; a gap in the rope
+# lying on rope up to twice this (one rope width) is the depth image's noise, not a second place.
+STACK_REACH = 0.5
+
+
+def two_in_one(view: View, graph: SkeletonGraph, junction: int, lying: float) -> bool:
+    """Whether ``junction`` is two crossings that the skeleton made one: two strands that twist
+    or hook round each other where they run side by side.  The rope is two ropes broad at its
+    centre (where one crossing is, however shallow, the strands lie on each other: one rope
+    broad) and lies on rope at two places apart in it: pieces standing ``TOUCH_HEIGHT`` times the
+    ``lying`` rope's top, each at least half a rope width square."""
+    if view.rope is None:
+        return False
+    reach = int(np.ceil(STACK_REACH * view.width))
+    centre = np.round(graph.junctions[junction].centre).astype(int)
+    r0, c0 = np.maximum(centre - 4 * reach, 0)
+    near_centre = view.rope[r0 : centre[0] + 4 * reach + 1, c0 : centre[1] + 4 * reach + 1].astype(np.uint8)
+    half = cv2.distanceTransform(near_centre, cv2.DIST_L2, 5)  # px to the rope's edge
+    at = centre - (r0, c0)
+    if half[max(at[0] - 2, 0) : at[0] + 3, max(at[1] - 2, 0) : at[1] + 3].max() < SIDE_BY_SIDE * view.width / 2:
+        return False
+    rows, cols = np.nonzero(graph.junctions[junction].region)
+    r0, c0 = max(rows.min() - reach, 0), max(cols.min() - reach, 0)
+    window = np.s_[r0 : rows.max() + reach + 1, c0 : cols.max() + reach + 1]
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1, 2 * reach + 1))
+    own = cv2.dilate(graph.junctions[junction].region[window].astype(np.uint8), disc) > 0
+    heights = view.camera.position[2] - view.depth[window]
+    lying_on = (view.rope[window] & (heights >= TOUCH_HEIGHT * lying)).astype(np.uint8)
+    lying_on = cv2.morphologyEx(lying_on, cv2.MORPH_CLOSE, disc) > 0
+    _, _, stats, _ = cv2.connectedComponentsWithStats((own & lying_on).astype(np.uint8), connectivity=8)
+    return int((stats[1:, cv2.CC_STAT_AREA] >= view.width**2 / 2).sum()) > 1
+
+
 # Rope widths past a T's centre, across its strand from the stem, where a tip gone through would
 # show; how far (rope widths) from every skeleton strand rope there must lie to be that tip; and how
 # far to either side of it (rope widths) the table must be bare for it to be one stub.
@@ -899,10 +934,14 @@ def _pairings(
     # Four branches with one rope's height between them: strands touching, not crossing.
     choices: dict[int, list[dict]] = {j: [pairing] for j, pairing in forced.items()}
     touches = set()
+    lying = lying_top(graph, view)
     for j, junction in enumerate(graph.junctions):
         if j in forced:
             continue
         ports = graph.ports(j)
+        if len(ports) == 4 and two_in_one(view, graph, j, lying):
+            where = view.table_xy(junction.centre)
+            raise Ambiguous(TWO_IN_ONE, f"junction {near(where)}: a strand lies on another at two places in it", where)
         flat = len(ports) == 4 and only_touching(view, graph, j)
         touch = touch_pairings(graph, j, 1.5 * width, kiss, either) if flat else []
         if touch:

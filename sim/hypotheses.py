@@ -33,7 +33,6 @@ from knotasp.notation import State
 from knotasp.solver import Setting, successors
 
 MAX_TEES = 3  # three-branch junctions read both ways at once (at most 4**3 walks)
-SIDE_BY_SIDE = 1.5  # times one rope's breadth: a strand this broad is two strands touching along it
 GROOVE_RUN = 1.3  # rope widths of a branch whose breadth tells a groove (as far as its height is taken)
 SIDE_REACH = 2.0  # rope widths out of a band's end at which the side each strand leaves on is taken
 SIDE_APART = 0.5  # rope widths: the two strands there lie at least this far apart across the band's way out
@@ -137,7 +136,7 @@ def side_by_side(graph: eye.SkeletonGraph, view: eye.View) -> Callable[[np.ndarr
         return float(np.median(half[path[:, 0], path[:, 1]]))
 
     one_rope = breadth(np.vstack([st.path for st in graph.strands]))
-    return lambda path: breadth(path) >= SIDE_BY_SIDE * one_rope
+    return lambda path: breadth(path) >= eye.SIDE_BY_SIDE * one_rope
 
 
 def tees(graph: eye.SkeletonGraph) -> list[int]:

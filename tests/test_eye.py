@@ -75,14 +75,18 @@ def test_the_runner_observes_such_a_view_with_the_line_to_grasp_on(name: str) ->
     assert len(seen.passage_arcs) == len(seen.state) and seen.length > 0.5  # a line to grasp on
 
 
-def test_a_walk_that_leaves_rope_out_is_refused() -> None:
+def test_a_walk_that_leaves_rope_out_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
     """A figure-eight ravel left a small curl and three crossings so close together that the
-    plain eye walked straight through them (two crossings read, five true). The walk covered
-    4.5 cm less than the rope: more than a curl of it, so the runner's eye is unsure."""
+    plain eye walked straight through them (two crossings read, five true). Two of them are one
+    junction where a strand lies on another at two places, which the eye now refuses
+    (``two_in_one``); without that check, the walk covers 4.5 cm less than the rope: more than
+    a curl of it, so the runner's eye is unsure all the same."""
     from knotasp.runners.observe import UNSEEN_ROPE, observe
 
     name = "figure-eight-s0-0026.npz"
     rgb, depth, camera, truth, previous = frame(name)
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.TWO_IN_ONE
+    monkeypatch.setattr(eye, "two_in_one", lambda *_: False)
     plain = eye.perceive(rgb, depth, camera)
     assert plain.state is not None and plain.state.size < truth.size  # what the rule is for
     length = rope_length(name)
@@ -276,3 +280,14 @@ def test_a_flat_crossing_never_says_what_changed() -> None:
     fitting = readings(rgb, depth, camera).states & {c.relabelled() for c in expected(previous)}
     assert fitting and truth.relabelled() not in fitting
     assert read_with_candidates(rgb, depth, camera, expected(previous), previous).state is None
+
+
+def test_two_strands_twisted_round_each_other_are_not_read_as_one_crossing() -> None:
+    # Square trial seed 40: the hand twisted two strands round each other where they run side by
+    # side, two crossings that the skeleton makes one junction (true state six crossings). Read
+    # as one crossing, the view gave four; the rope lies on rope at two places in that junction.
+    rgb, depth, camera, truth, previous = frame("square-s40-0041.npz")
+    seen = eye.perceive(rgb, depth, camera)
+    assert seen.state is None and seen.unsure.kind == eye.TWO_IN_ONE
+    read = read_with_candidates(rgb, depth, camera, expected(previous), previous).state
+    assert read is None or read.relabelled() == truth.relabelled()
