@@ -147,13 +147,28 @@ def up_kink_view(end: float = 0.3) -> Observation:
     return Observation(UP_KINK, (), line, sparse.passage_arcs, np.zeros(len(line)))
 
 
+SWUNG = replace(PARAMS, long_up_end=1.0)  # every up-end here swung, however long
+
+
+def test_a_long_up_end_is_pulled_back_through_its_crossing_from_behind() -> None:
+    """An up-end longer than ``long_up_end`` has no face to be laid in: it is held just behind
+    its crossing and pulled back along its own path, as a down-end is (``kink_pull`` at a time,
+    the end being longer than ``long_end``)."""
+    obs = up_kink_view()
+    assert obs.length - obs.passage_arcs[1] > PARAMS.long_up_end
+    technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
+    move = technique.next_move(first_step(UP_KINK), UP_KINK, obs, Attempt(1))
+    assert obs.passage_arcs[1] - move.at == pytest.approx(PARAMS.near)
+    assert not move.whole and move.lift == 0.0 and move.length == pytest.approx(PARAMS.kink_pull)
+
+
 def test_an_up_end_is_held_at_its_tip_and_swung_over_the_other_strand_clear_of_its_loop() -> None:
     """The end trails 0.3 m behind its crossing: carried back along itself it would be laid across
     its own loop. Swung about the crossing it goes over the other strand's free arm (E_l's, to the
     left) and is laid between that arm and its own rope, outside the loop, well clear of both."""
     obs = up_kink_view()
     camera = Camera(np.array([0.0, 0.0, 0.6]), 54.0, 800, 800)
-    technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), camera, lambda _: None))
+    technique = UncrossEnd(Context(SWUNG, resolve_state("E_l-E_r"), camera, lambda _: None))
     step = first_step(UP_KINK)
     move = technique.next_move(step, UP_KINK, obs, Attempt(0))
     assert obs.length - move.at == pytest.approx(PARAMS.tip_hold)
@@ -176,7 +191,7 @@ def test_a_swung_end_is_turned_with_the_swing_on_every_leg() -> None:
     leg only."""
     obs = up_kink_view()
     camera = Camera(np.array([0.0, 0.0, 0.6]), 54.0, 800, 800)
-    technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), camera, lambda _: None))
+    technique = UncrossEnd(Context(SWUNG, resolve_state("E_l-E_r"), camera, lambda _: None))
     move = technique.next_move(first_step(UP_KINK), UP_KINK, obs, Attempt(0))
     centre, held = obs.point(obs.passage_arcs[1]), obs.point(move.at)
     turns = move.leg_turns(held, obs.tangent(move.at))

@@ -33,11 +33,12 @@ def kink(step: Step, state: State) -> bool:
 
 
 class UncrossEnd(Technique):
-    """Up-end (the terminal segment on top): the planner's ALONG grasp, the end carried back over
-    the crossing in one move.  Down-end: held just behind the crossing and pulled back along its
-    axis in pulls (not the planner's grasp: carried ACROSS, the upper strand drags the whole
-    knot), the crossing squared up again whenever the pulls have closed it; a kink's end the same
-    way, in pulls alone."""
+    """Up-end (the terminal segment on top): swung about its crossing, over the other strand, or
+    the planner's ALONG grasp, the end carried back over the crossing in one move; one longer
+    than ``long_up_end`` is pulled back through as a down-end is.  Down-end: held just behind the
+    crossing and pulled back along its axis in pulls (not the planner's grasp: carried ACROSS,
+    the upper strand drags the whole knot), the crossing squared up again whenever the pulls have
+    closed it; a kink's end the same way, in pulls alone."""
 
     def remaining(self, step: Step, state: State, obs: Observation) -> float:
         """Length (m) of the observed rope from the crossing to the step's end."""
@@ -92,20 +93,22 @@ class UncrossEnd(Technique):
         at = s0 + outward * min(p.near, 0.5 * abs(tip - s0))
         reach = abs(tip - at) + p.near + p.increment * (done % p.pulls)
         carry = Move(at, [-outward * reach * obs.tangent(s0, p.tangent_reach)], lift=p.up_end_lift, whole=True)
-        if up_end:  # the swing, unless it meets other rope where the carry back along the end may not
+        # An up-end, swung unless it meets other rope where the carry may not; a long one has no
+        # face to be laid in, and is pulled back through along its own path like a down-end.
+        if up_end and abs(tip - s0) <= p.long_up_end:
             found = self.swing(step, state, obs)
             if found is None:
                 return [carry]
             swing, strands = found
             return [swing, carry] if strands == 0 else [carry, swing]
         behind = obs.symbol_arc(previous)
-        upper = obs.symbol_arc(passage_index(state, step.crossings[0], "u"))
+        other = obs.symbol_arc(passage_index(state, step.crossings[0], "l" if up_end else "u"))
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         length = self.pull(step, state, obs)
-        pull = Move(hold, [length * pull_way(obs, s0, hold, upper, outward, length, p)], lift=0.0)
-        shallow = obs.crossing_angle(s0, upper, p.square_reach) < p.square_angle
+        pull = Move(hold, [length * pull_way(obs, s0, hold, other, outward, length, p)], lift=0.0)
+        shallow = obs.crossing_angle(s0, other, p.square_reach) < p.square_angle
         if done and shallow and not attempt.stale and abs(tip - s0) > 2 * p.near:
-            pull = square_up(obs, s0, upper, outward, p)  # the pulls closed the crossing: opened first
+            pull = square_up(obs, s0, other, outward, p)  # the pulls closed the crossing: opened first
         if loop:
             return [pull]  # a kink: pulled through alone (docs/runner.md, UO_IV)
         if done >= p.pulls and not attempt.shortening:
