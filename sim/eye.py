@@ -517,12 +517,7 @@ def two_in_one(view: View, graph: SkeletonGraph, junction: int, lying: float) ->
     if view.rope is None:
         return False
     reach = int(np.ceil(STACK_REACH * view.width))
-    centre = np.round(graph.junctions[junction].centre).astype(int)
-    r0, c0 = np.maximum(centre - 4 * reach, 0)
-    near_centre = view.rope[r0 : centre[0] + 4 * reach + 1, c0 : centre[1] + 4 * reach + 1].astype(np.uint8)
-    half = cv2.distanceTransform(near_centre, cv2.DIST_L2, 5)  # px to the rope's edge
-    at = centre - (r0, c0)
-    if half[max(at[0] - 2, 0) : at[0] + 3, max(at[1] - 2, 0) : at[1] + 3].max() < SIDE_BY_SIDE * view.width / 2:
+    if _half_breadth(view.rope, graph.junctions[junction].centre, 4 * reach) < SIDE_BY_SIDE * view.width / 2:
         return False
     rows, cols = np.nonzero(graph.junctions[junction].region)
     r0, c0 = max(rows.min() - reach, 0), max(cols.min() - reach, 0)
@@ -534,6 +529,17 @@ def two_in_one(view: View, graph: SkeletonGraph, junction: int, lying: float) ->
     lying_on = cv2.morphologyEx(lying_on, cv2.MORPH_CLOSE, disc) > 0
     _, _, stats, _ = cv2.connectedComponentsWithStats((own & lying_on).astype(np.uint8), connectivity=8)
     return int((stats[1:, cv2.CC_STAT_AREA] >= view.width**2 / 2).sum()) > 1
+
+
+def _half_breadth(rope: np.ndarray, pixel: np.ndarray, radius: int) -> float:
+    """Half the rope's breadth (px from its middle to its edge) at ``pixel`` (row, column), the
+    most within 2 px of it, measured on the mask within ``radius`` px."""
+    centre = np.round(pixel).astype(int)
+    r0, c0 = np.maximum(centre - radius, 0)
+    near = rope[r0 : centre[0] + radius + 1, c0 : centre[1] + radius + 1].astype(np.uint8)
+    half = cv2.distanceTransform(near, cv2.DIST_L2, 5)
+    at = centre - (r0, c0)
+    return float(half[max(at[0] - 2, 0) : at[0] + 3, max(at[1] - 2, 0) : at[1] + 3].max())
 
 
 # Rope widths past a T's centre, across its strand from the stem, where a tip gone through would
