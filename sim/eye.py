@@ -56,7 +56,7 @@ THREE_BRANCH = "three-branch junction"  # a rope end against or on a strand, or 
 UNCOVERED = "uncovered rope"  # the walk from E_l left some rope out
 SHALLOW = "shallow crossing"  # which branch continues which is not clear from the directions
 FLAT = "flat crossing"  # upper and lower strands not told apart by the depth image
-TWO_IN_ONE = "two crossings in one junction"  # a strand lies on another at two places apart in it
+TWO_IN_ONE = "two crossings in one junction"  # rope lies on rope at two places in it, not as two crossings
 TOUCHING = "touching strands"  # strands that touch can be followed in ways that read differently
 CIRCLE = "closed loop"  # a loop of rope without a junction, or a walk in a circle
 OTHER = "unclear"  # raised with a detail only (callers outside the eye)
@@ -122,6 +122,7 @@ _RING = [(-1, -1), (-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1)]
 class Junction:
     centre: np.ndarray  # (row, col)
     region: np.ndarray  # bool mask of the pixels taken as this junction
+    twin: bool = False  # one of two crossings that the skeleton made one (:func:`split_two_in_one`)
 
 
 @dataclass
@@ -130,6 +131,7 @@ class Strand:
 
     path: np.ndarray  # (k, 2) ordered (row, col)
     ends: tuple[int | None, int | None]
+    seen: bool = True  # False: drawn straight between two crossings the skeleton made one, not seen
 
 
 @dataclass
@@ -475,16 +477,30 @@ def port_height(view: View, graph: SkeletonGraph, port: tuple[int, int]) -> floa
     rope width of skeleton beyond it (the junction region is where the other strand lies;
     bridged shallow junctions are long, so measure from where the branches start, not from
     the centre); None if that piece of rope is not seen."""
+    if not graph.strands[port[0]].seen:
+        return None
     path = graph.leaving(port)
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))]) if len(path) else np.zeros(0)
     near = path[(arc >= 0.3 * view.width) & (arc <= 1.3 * view.width)]
     return float(view.height(near).max()) if len(near) else None
 
 
+def twin_height(view: View, graph: SkeletonGraph, port: tuple[int, int]) -> float | None:
+    """How high the port's strand is where it leaves one of two crossings split from one junction
+    (None for the piece drawn between them): the median rope top over its first rope width.  Its
+    branch starts at the crossing's place, where the upper strand still lies high and the lower
+    has just come out from under it (the highest pixel further on is often the upper's edge)."""
+    if not graph.strands[port[0]].seen:
+        return None
+    path = graph.leaving(port)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    return float(np.median(view.height(path[arc <= view.width])))
+
+
 def lying_top(graph: SkeletonGraph, view: View) -> float:
     """The rope top (m) of rope lying on the table: the median over the skeleton, most of
     which is one rope on the table."""
-    return float(np.median(view.height(np.vstack([st.path for st in graph.strands]))))
+    return float(np.median(view.height(np.vstack([st.path for st in graph.strands if st.seen]))))
 
 
 def only_touching(view: View, graph: SkeletonGraph, junction: int) -> bool:
@@ -506,19 +522,16 @@ SIDE_BY_SIDE = 1.5  # times one rope's breadth: rope this broad is two strands t
 # Rope widths: a junction's own rope reaches this far beyond its branch points; a gap in the rope
 # lying on rope up to twice this (one rope width) is the depth image's noise, not a second place.
 STACK_REACH = 0.5
+# Rope widths squared: one strand lying on one other covers w**2 / sin(angle) of it, 2 at the
+# twists seen (1.6-2.1); a place more than this is rope on rope on rope, more than one crossing.
+ONE_CROSSING_AREA = 3.0
 
 
-def two_in_one(view: View, graph: SkeletonGraph, junction: int, lying: float) -> bool:
-    """Whether ``junction`` is two crossings that the skeleton made one: two strands that twist
-    or hook round each other where they run side by side.  The rope is two ropes broad at its
-    centre (where one crossing is, however shallow, the strands lie on each other: one rope
-    broad) and lies on rope at two places apart in it: pieces standing ``TOUCH_HEIGHT`` times the
-    ``lying`` rope's top, each at least half a rope width square."""
-    if view.rope is None:
-        return False
+def lifted_places(view: View, graph: SkeletonGraph, junction: int, lying: float) -> list[tuple[np.ndarray, float]]:
+    """The places (row, column) in ``junction`` where rope lies on rope, and their areas (px):
+    pieces standing ``TOUCH_HEIGHT`` times the ``lying`` rope's top, each at least half a rope
+    width square."""
     reach = int(np.ceil(STACK_REACH * view.width))
-    if _half_breadth(view.rope, graph.junctions[junction].centre, 4 * reach) < SIDE_BY_SIDE * view.width / 2:
-        return False
     rows, cols = np.nonzero(graph.junctions[junction].region)
     r0, c0 = max(rows.min() - reach, 0), max(cols.min() - reach, 0)
     window = np.s_[r0 : rows.max() + reach + 1, c0 : cols.max() + reach + 1]
@@ -527,8 +540,101 @@ def two_in_one(view: View, graph: SkeletonGraph, junction: int, lying: float) ->
     heights = view.camera.position[2] - view.depth[window]
     lying_on = (view.rope[window] & (heights >= TOUCH_HEIGHT * lying)).astype(np.uint8)
     lying_on = cv2.morphologyEx(lying_on, cv2.MORPH_CLOSE, disc) > 0
-    _, _, stats, _ = cv2.connectedComponentsWithStats((own & lying_on).astype(np.uint8), connectivity=8)
-    return int((stats[1:, cv2.CC_STAT_AREA] >= view.width**2 / 2).sum()) > 1
+    _, _, stats, centroids = cv2.connectedComponentsWithStats((own & lying_on).astype(np.uint8), connectivity=8)
+    big = [k for k in range(1, len(stats)) if stats[k, cv2.CC_STAT_AREA] >= view.width**2 / 2]
+    return [(np.array([centroids[k][1] + r0, centroids[k][0] + c0]), float(stats[k, cv2.CC_STAT_AREA])) for k in big]
+
+
+def two_ropes_broad(view: View, graph: SkeletonGraph, junction: int) -> bool:
+    """Whether the rope at the junction's centre is two ropes broad: two strands that twist or
+    hook round each other where they run side by side (where one crossing is, however shallow,
+    the strands lie on each other there: one rope broad)."""
+    if view.rope is None:
+        return False
+    reach = int(np.ceil(STACK_REACH * view.width))
+    return _half_breadth(view.rope, graph.junctions[junction].centre, 4 * reach) >= SIDE_BY_SIDE * view.width / 2
+
+
+def split_two_in_one(
+    view: View, graph: SkeletonGraph, skip: frozenset[int] = frozenset(), broad: frozenset[int] = frozenset()
+) -> tuple[SkeletonGraph, dict[int, Pairing]]:
+    """The graph with every four-branch junction that is two crossings in one (not in ``skip``)
+    made two junctions, one at each place where rope lies on rope in a junction two ropes broad at
+    its centre (or in ``broad``: two strands side by side along it), and the pairings that say how
+    the strands pass them (:func:`_twin_branches`); the two pieces of rope between the places,
+    which the skeleton merged, are drawn straight (not seen).  Raises :class:`Ambiguous`
+    (TWO_IN_ONE) where rope lies on rope at two places or more but not as two crossings."""
+    junctions, strands = list(graph.junctions), list(graph.strands)
+    forced: dict[int, Pairing] = {}
+    lying = lying_top(graph, view)
+    for j in range(len(graph.junctions)):
+        if j in skip or len(graph.ports(j)) != 4 or not (j in broad or two_ropes_broad(view, graph, j)):
+            continue
+        found = lifted_places(view, graph, j, lying)
+        if len(found) < 2:
+            continue
+        places = [place for place, _ in found]
+        branches = _twin_branches(graph, j, places, view.width)
+        if branches is None or max(area for _, area in found) > ONE_CROSSING_AREA * view.width**2:
+            where = view.table_xy(graph.junctions[j].centre)
+            detail = f"junction {near(where)}: rope lies on rope at {len(places)} places in it, not two crossings"
+            raise Ambiguous(TWO_IN_ONE, detail, where)
+        second = len(junctions)
+        pixels = np.argwhere(graph.junctions[j].region)
+        nearer = pixels[np.hypot(*(pixels - places[1]).T) < np.hypot(*(pixels - places[0]).T)]
+        region = np.zeros_like(graph.junctions[j].region)
+        region[tuple(nearer.T)] = True
+        junctions[j] = Junction(places[0], graph.junctions[j].region & ~region, twin=True)
+        junctions.append(Junction(places[1], region, twin=True))
+        between = np.round(np.linspace(*places, int(np.hypot(*(places[1] - places[0]))) + 2)).astype(int)
+        forced[j], forced[second] = {}, {}
+        for entry, exit_ in branches:
+            k, side = exit_
+            ends = list(strands[k].ends)
+            ends[side] = second
+            strands[k] = Strand(strands[k].path, (ends[0], ends[1]))
+            strands.append(Strand(between, (j, second), seen=False))
+            middle = len(strands) - 1
+            forced[j].update({entry: (middle, 0), (middle, 0): entry})
+            forced[second].update({(middle, 1): exit_, exit_: (middle, 1)})
+    return SkeletonGraph(junctions, strands), forced
+
+
+def _twin_branches(
+    graph: SkeletonGraph, junction: int, places: list[np.ndarray], width: float
+) -> list[tuple[tuple[int, int], tuple[int, int]]] | None:
+    """How the two strands pass two crossings in one junction, one at each of two ``places``: for
+    each, its branch beside the first place and its branch beside the second.  Each branch belongs
+    to the place nearer it.  Each strand passes both crossings, so it comes in beside one place
+    and leaves beside the other, by the branch next to its own round the junction (strands that
+    cross twice part on the sides they came in on).  None unless two places each have two
+    branches next to each other round the junction."""
+    if len(places) != 2:
+        return None
+    around = _round_the_places(graph, junction, places, 1.5 * width)
+    place_of = {p: int(np.argmin([np.hypot(*(graph.leaving(p)[0] - c)) for c in places])) for p in around}
+    first = [i for i, p in enumerate(around) if place_of[p] == 0]
+    if len(first) != 2 or (first[1] - first[0]) not in (1, 3):
+        return None
+    branches = []
+    for i in first:
+        after = around[(i + 1) % 4]
+        branches.append((around[i], after if place_of[after] == 1 else around[(i - 1) % 4]))
+    return branches
+
+
+def _round_the_places(graph: SkeletonGraph, junction: int, places: list[np.ndarray], reach: float) -> list:
+    """The junction's ports in order round the middle of two ``places`` in it, each where its
+    branch is ``reach`` px out (the directions the branches leave in do not order them: two may
+    leave side by side from the two ends of a long junction)."""
+
+    def angle(port: tuple[int, int]) -> float:
+        path = graph.leaving(port)
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+        x, y = pixel_xy(path[min(int(np.searchsorted(arc, reach)), len(path) - 1)] - (places[0] + places[1]) / 2)
+        return float(np.arctan2(y, x))
+
+    return sorted(graph.ports(junction), key=angle)
 
 
 def _half_breadth(rope: np.ndarray, pixel: np.ndarray, radius: int) -> float:
@@ -623,6 +729,13 @@ def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float
     alongside from a crossing make one junction of their whole shared stretch, and the far
     end of that stretch says nothing of which lies on top)."""
     centre = graph.junctions[passage.junction].centre
+    if graph.junctions[passage.junction].twin:
+        seen = {port: twin_height(view, graph, port) for port in (passage.entry, passage.exit)}
+        seen = {port: h for port, h in seen.items() if h is not None}
+        if not seen:
+            where = view.table_xy(centre)
+            raise Ambiguous(FLAT, f"crossing {near(where)}: no visible rope beside it to measure", where)
+        return next(iter(seen.values()))
     seen = {port: port_height(view, graph, port) for port in (passage.entry, passage.exit)}
     off = {port: float(np.hypot(*(graph.leaving(port)[0] - centre))) for port, h in seen.items() if h is not None}
     heights = [seen[port] for port in off if off[port] <= min(off.values()) + view.width]
@@ -898,7 +1011,8 @@ Pairing = dict[tuple[int, int], tuple[int, int]]  # port -> the port the rope le
 def walk_rope(view: View, graph: SkeletonGraph, clamp: np.ndarray, forced: dict[int, Pairing] | None = None) -> Trace:
     """The walk from E_l over ``graph`` and its reading; ``forced`` gives some junctions their
     pairing (a reading of a junction the eye cannot pair alone, :mod:`knotasp.sim.hypotheses`)."""
-    forced = forced or {}
+    graph, split = split_two_in_one(view, graph, frozenset(forced or {}))
+    forced = {**(forced or {}), **split}
     pairings = _pairings(view, graph, False, forced)
     start = left_end(graph, clamp, view.width, view)
     try:
@@ -916,16 +1030,20 @@ def every_walk(
     clamp: np.ndarray,
     forced: dict[int, Pairing],
     touching: frozenset[int] = frozenset(),
+    broad: frozenset[int] = frozenset(),
 ) -> list[Trace]:
     """Every walk from E_l that covers the rope and can be read, strands that touch followed
     every way round (:func:`touch_pairings` with ``either``) and a flat crossing read both ways
-    (:func:`read_states`); the forced junctions in ``touching`` are passed without a crossing.
-    Raises :class:`Ambiguous` if there is none."""
-    start = left_end(graph, clamp, view.width, view)
-    choices, touches = _pairings(view, graph, False, forced, either=True)
+    (:func:`read_states`); the forced junctions in ``touching`` are passed without a crossing,
+    and those in ``broad`` are two strands side by side, two crossings if rope lies on rope at
+    two places (:func:`split_two_in_one`).  Raises :class:`Ambiguous` if there is none."""
     # A crossing the skeleton shows may be read both ways where it is flat; one a story made
     # (``forced``: a rope end's tip through a strand, two strands crossing along a band) may not.
+    graph, split = split_two_in_one(view, graph, frozenset(forced), broad)
     either = frozenset(range(len(graph.junctions))) - forced.keys()
+    forced = {**forced, **split}
+    start = left_end(graph, clamp, view.width, view)
+    choices, touches = _pairings(view, graph, False, forced, either=True)
     walks, errors = _walks(view, graph, start, choices, touches | touching, either)
     if not walks:
         raise next((error for error in errors if not isinstance(error, Uncovered)), errors[0])
@@ -940,14 +1058,10 @@ def _pairings(
     # Four branches with one rope's height between them: strands touching, not crossing.
     choices: dict[int, list[dict]] = {j: [pairing] for j, pairing in forced.items()}
     touches = set()
-    lying = lying_top(graph, view)
     for j, junction in enumerate(graph.junctions):
         if j in forced:
             continue
         ports = graph.ports(j)
-        if len(ports) == 4 and two_in_one(view, graph, j, lying):
-            where = view.table_xy(junction.centre)
-            raise Ambiguous(TWO_IN_ONE, f"junction {near(where)}: a strand lies on another at two places in it", where)
         flat = len(ports) == 4 and only_touching(view, graph, j)
         touch = touch_pairings(graph, j, 1.5 * width, kiss, either) if flat else []
         if touch:

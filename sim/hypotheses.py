@@ -62,6 +62,7 @@ class Band:
     ends: tuple[np.ndarray, np.ndarray]  # (row, column) of the stretch's two ends
     outward: tuple[np.ndarray, np.ndarray]  # unit (x right, y up): from each end away from the stretch
     stacked: bool  # rope lies on rope somewhere along it: the strands cannot merely touch
+    twice: bool  # rope lies on rope at two places along it: if the strands cross, they cross at both
 
     def pairing(self, graph: eye.SkeletonGraph, width: float, crosses: bool) -> eye.Pairing | None:
         """How the four ports pair up if the strands cross along the stretch (each goes on at the
@@ -202,8 +203,11 @@ def _merge(graph: eye.SkeletonGraph, strand: int, view: eye.View) -> tuple[eye.S
         if k != strand
     ]
     inward = [eye.port_direction(graph, (strand, side), 1.5 * view.width) for side in (0, 1)]
-    stacked = float(view.height(path).max()) >= eye.TOUCH_HEIGHT * eye.lying_top(graph, view)
-    return eye.SkeletonGraph(junctions, strands), Band(a, (path[0], path[-1]), (-inward[0], -inward[1]), stacked)
+    lying = eye.lying_top(graph, view)
+    stacked = float(view.height(path).max()) >= eye.TOUCH_HEIGHT * lying
+    merged = eye.SkeletonGraph(junctions, strands)
+    twice = len(eye.lifted_places(view, merged, a, lying)) > 1
+    return merged, Band(a, (path[0], path[-1]), (-inward[0], -inward[1]), stacked, twice)
 
 
 @dataclass(frozen=True)
@@ -215,6 +219,7 @@ class Telling:
     graph: eye.SkeletonGraph
     forced: dict[int, eye.Pairing]
     touching: frozenset[int]
+    twice: frozenset[int]  # bands whose strands cross at two places along them (not forced)
 
 
 def _stories(seen: eye.RopeGraph) -> Iterator[Telling]:
@@ -251,12 +256,19 @@ def _tee_stories(graph: eye.SkeletonGraph, view: eye.View, bands: Sequence[tuple
         crossing = [[Story(j, s, True) for s in stems(touched, j, view)] for j in tees(touched)]
         for crossings in itertools.product(*crossing):
             crossed, forced = _cross(touched, crossings, view.width)
-            pairings = {band.junction: band.pairing(crossed, view.width, crosses) for band, crosses in bands}
+            # Strands that cross along a band where rope lies on rope at two places cross at
+            # both, and keep their sides: the eye splits it into two crossings.
+            twice = frozenset(band.junction for band, crosses in bands if crosses and band.twice)
+            pairings = {
+                band.junction: band.pairing(crossed, view.width, crosses)
+                for band, crosses in bands
+                if band.junction not in twice
+            }
             if None in pairings.values():
                 continue
             told = tuple(Story(band.junction, None, crosses) for band, crosses in bands)
             along = frozenset(band.junction for band, crosses in bands if not crosses)
-            yield Telling((*told, *touches, *crossings), crossed, {**forced, **pairings}, along)
+            yield Telling((*told, *touches, *crossings), crossed, {**forced, **pairings}, along, twice)
 
 
 @dataclass(frozen=True)
@@ -288,7 +300,9 @@ def readings(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> Readings:
     traces, told = [], []
     for telling in _stories(seen):
         try:
-            walks = eye.every_walk(seen.view, telling.graph, seen.clamp, telling.forced, telling.touching)
+            walks = eye.every_walk(
+                seen.view, telling.graph, seen.clamp, telling.forced, telling.touching, telling.twice
+            )
         except eye.Ambiguous:
             continue
         traces += walks

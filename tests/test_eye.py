@@ -78,15 +78,15 @@ def test_the_runner_observes_such_a_view_with_the_line_to_grasp_on(name: str) ->
 def test_a_walk_that_leaves_rope_out_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
     """A figure-eight ravel left a small curl and three crossings so close together that the
     plain eye walked straight through them (two crossings read, five true). Two of them are one
-    junction where a strand lies on another at two places, which the eye now refuses
-    (``two_in_one``); without that check, the walk covers 4.5 cm less than the rope: more than
-    a curl of it, so the runner's eye is unsure all the same."""
+    junction where rope lies on rope at two places, one of them too big for one crossing, which
+    the eye refuses (``split_two_in_one``); without that check, the walk covers 4.5 cm less than
+    the rope: more than a curl of it, so the runner's eye is unsure all the same."""
     from knotasp.runners.observe import UNSEEN_ROPE, observe
 
     name = "figure-eight-s0-0026.npz"
     rgb, depth, camera, truth, previous = frame(name)
     assert eye.perceive(rgb, depth, camera).unsure.kind == eye.TWO_IN_ONE
-    monkeypatch.setattr(eye, "two_in_one", lambda *_: False)
+    monkeypatch.setattr(eye, "lifted_places", lambda *_: [])
     plain = eye.perceive(rgb, depth, camera)
     assert plain.state is not None and plain.state.size < truth.size  # what the rule is for
     length = rope_length(name)
@@ -282,12 +282,19 @@ def test_a_flat_crossing_never_says_what_changed() -> None:
     assert read_with_candidates(rgb, depth, camera, expected(previous), previous).state is None
 
 
-def test_two_strands_twisted_round_each_other_are_not_read_as_one_crossing() -> None:
-    # Square trial seed 40: the hand twisted two strands round each other where they run side by
-    # side, two crossings that the skeleton makes one junction (true state six crossings). Read
-    # as one crossing, the view gave four; the rope lies on rope at two places in that junction.
-    rgb, depth, camera, truth, previous = frame("square-s40-0041.npz")
-    seen = eye.perceive(rgb, depth, camera)
-    assert seen.state is None and seen.unsure.kind == eye.TWO_IN_ONE
-    read = read_with_candidates(rgb, depth, camera, expected(previous), previous).state
-    assert read is None or read.relabelled() == truth.relabelled()
+@pytest.mark.parametrize(
+    "name",
+    [
+        "square-s40-0041.npz",  # the hand twisted two strands round each other where they run side by side
+        "granny-s1-0040.npz",  # a loop hooked round a strand: two bends, each lying on the other once
+    ],
+)
+def test_two_crossings_that_the_skeleton_makes_one_junction_are_read_as_two(name: str) -> None:
+    # Read as one crossing, the square's view gave four crossings for six; the rope lies on rope
+    # at two places in that junction, one crossing at each.
+    rgb, depth, camera, truth, _ = frame(name)
+    seen = eye.rope_graph(rgb, depth, camera)
+    graph, forced = eye.split_two_in_one(seen.view, seen.graph)
+    assert len(graph.junctions) == len(seen.graph.junctions) + 1 and len(forced) == 2
+    read = eye.perceive(rgb, depth, camera).state
+    assert read is not None and read.relabelled() == truth.relabelled()
