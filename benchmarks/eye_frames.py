@@ -14,7 +14,10 @@ with the candidate reader (``knotasp.sim.hypotheses.read_with_candidates``), who
 are what a runner knows: the eye's last clear reading in the same run and its one-step
 neighbours (:func:`knotasp.sim.hypotheses.neighbours`), and as the runner reads it
 (``knotasp.runners.observe``: the same candidates and the rope's length).  A reading is right if it is the true
-state relabelled, unsure if it gives no state, and WRONG otherwise (must stay 0).
+state relabelled, unsure if it gives no state, and WRONG otherwise (must stay 0).  Where the
+candidate reader gives no state, ``score`` counts where the true state was: a candidate that no
+story reads, read along with another candidate, or not a candidate (a state the runner did not
+expect).
 """
 
 from __future__ import annotations
@@ -70,6 +73,7 @@ def score(directory: Path, show: bool) -> None:
 
     tallies = {"plain": Counter(), "candidates": Counter(), "one story": Counter(), "runner": Counter()}
     reasons: Counter = Counter()
+    missed: Counter = Counter()  # why the candidate reader gave no state: where the true state was
     runs: dict[str, list[Path]] = {}
     for path in sorted(directory.glob("*-s*-*.npz")):
         runs.setdefault(path.name.rsplit("-", 1)[0], []).append(path)
@@ -94,6 +98,11 @@ def score(directory: Path, show: bool) -> None:
                 tallies[name][verdict(read, truth)] += 1
             if plain.state is None:
                 reasons[plain.unsure.kind if plain.unsure else "?"] += 1
+            if hyp.state is None:
+                candidate = truth.relabelled() in {c.relabelled() for c in candidates}
+                read = truth.relabelled() in stories
+                missed["read, with another candidate" if candidate and read else
+                       "a candidate, read by no story" if candidate else "not a candidate"] += 1  # fmt: skip
             if plain.state is not None:
                 known = plain.state
             elif hyp.state is not None:
@@ -111,6 +120,7 @@ def score(directory: Path, show: bool) -> None:
             f"unsure {tally['unsure']} ({100 * tally['unsure'] / max(frames, 1):.1f}%), WRONG {tally['WRONG']}"
         )
     print("plain eye unsure, by kind:", dict(reasons.most_common()))
+    print("candidate reader unsure, the true state:", dict(missed.most_common()))
 
 
 def keep(directory: Path, names: list[str], target: Path) -> None:

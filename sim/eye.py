@@ -727,20 +727,18 @@ def strand_height(view: View, graph: SkeletonGraph, passage: Passage2D) -> float
     """How high the passage's strand is just beside the crossing, on both sides; on the near
     side only where its other side starts much further from the crossing (two strands that run
     alongside from a crossing make one junction of their whole shared stretch, and the far
-    end of that stretch says nothing of which lies on top)."""
+    end of that stretch says nothing of which lies on top); at one of two crossings split from
+    one junction, on its seen side (:func:`twin_height`)."""
+    ports = (passage.entry, passage.exit)
     centre = graph.junctions[passage.junction].centre
     if graph.junctions[passage.junction].twin:
-        seen = {port: twin_height(view, graph, port) for port in (passage.entry, passage.exit)}
-        seen = {port: h for port, h in seen.items() if h is not None}
-        if not seen:
-            where = view.table_xy(centre)
-            raise Ambiguous(FLAT, f"crossing {near(where)}: no visible rope beside it to measure", where)
-        return next(iter(seen.values()))
-    seen = {port: port_height(view, graph, port) for port in (passage.entry, passage.exit)}
-    off = {port: float(np.hypot(*(graph.leaving(port)[0] - centre))) for port, h in seen.items() if h is not None}
-    heights = [seen[port] for port in off if off[port] <= min(off.values()) + view.width]
+        heights = [h for h in (twin_height(view, graph, port) for port in ports) if h is not None]
+    else:
+        seen = {port: port_height(view, graph, port) for port in ports}
+        off = {port: float(np.hypot(*(graph.leaving(port)[0] - centre))) for port, h in seen.items() if h is not None}
+        heights = [seen[port] for port in off if off[port] <= min(off.values()) + view.width]
     if not heights:
-        where = view.table_xy(graph.junctions[passage.junction].centre)
+        where = view.table_xy(centre)
         raise Ambiguous(FLAT, f"crossing {near(where)}: no visible rope beside it to measure", where)
     return float(np.mean(heights))
 
