@@ -25,6 +25,7 @@ from knotasp.sim.world import Camera
 from skimage.morphology import skeletonize
 
 from knotasp.notation import Passage, State
+from knotasp.polyline import arc_length
 
 # HSV ranges (OpenCV: hue 0..180) of the rope (orange) and the clamp marker (blue).
 ROPE_HSV = ((0, 120, 60), (22, 255, 255))
@@ -241,13 +242,15 @@ def port_direction(graph: SkeletonGraph, port: tuple[int, int], reach: float) ->
     measured over the strand's first ``reach`` px (not from the junction centre, which for
     a shallow crossing lies far from where the branches part)."""
     path = graph.leaving(port)
-    step = np.hypot(*np.diff(path, axis=0).T) if len(path) > 1 else np.zeros(0)
-    arc = np.concatenate([[0.0], np.cumsum(step)])
-    tip = path[min(int(np.searchsorted(arc, reach)), len(path) - 1)]
-    v = pixel_xy(tip - path[0])
+    v = pixel_xy(_pixel_at(path, reach) - path[0])
     if np.linalg.norm(v) < 1e-9:  # a one-pixel strand: fall back to the junction centre
         v = pixel_xy(path[0] - graph.junctions[graph.strands[port[0]].ends[port[1]]].centre)
     return v / (np.linalg.norm(v) + 1e-12)
+
+
+def _pixel_at(path: np.ndarray, reach: float) -> np.ndarray:
+    """The pixel of ``path`` at ``reach`` px of arc length along it (its last, if it is shorter)."""
+    return path[min(int(np.searchsorted(arc_length(path), reach)), len(path) - 1)]
 
 
 PAIR_REACHES = (1.0, 2.0, 3.0)  # multiples of ``reach`` tried in turn by :func:`pair_ports`
@@ -480,7 +483,7 @@ def port_height(view: View, graph: SkeletonGraph, port: tuple[int, int]) -> floa
     if not graph.strands[port[0]].seen:
         return None
     path = graph.leaving(port)
-    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))]) if len(path) else np.zeros(0)
+    arc = arc_length(path) if len(path) else np.zeros(0)
     near = path[(arc >= 0.3 * view.width) & (arc <= 1.3 * view.width)]
     return float(view.height(near).max()) if len(near) else None
 
@@ -493,8 +496,7 @@ def twin_height(view: View, graph: SkeletonGraph, port: tuple[int, int]) -> floa
     if not graph.strands[port[0]].seen:
         return None
     path = graph.leaving(port)
-    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-    return float(np.median(view.height(path[arc <= view.width])))
+    return float(np.median(view.height(path[arc_length(path) <= view.width])))
 
 
 def lying_top(graph: SkeletonGraph, view: View) -> float:
@@ -629,9 +631,7 @@ def _round_the_places(graph: SkeletonGraph, junction: int, places: list[np.ndarr
     leave side by side from the two ends of a long junction)."""
 
     def angle(port: tuple[int, int]) -> float:
-        path = graph.leaving(port)
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-        x, y = pixel_xy(path[min(int(np.searchsorted(arc, reach)), len(path) - 1)] - (places[0] + places[1]) / 2)
+        x, y = pixel_xy(_pixel_at(graph.leaving(port), reach) - (places[0] + places[1]) / 2)
         return float(np.arctan2(y, x))
 
     return sorted(graph.ports(junction), key=angle)
@@ -1009,8 +1009,9 @@ Pairing = dict[tuple[int, int], tuple[int, int]]  # port -> the port the rope le
 def walk_rope(view: View, graph: SkeletonGraph, clamp: np.ndarray, forced: dict[int, Pairing] | None = None) -> Trace:
     """The walk from E_l over ``graph`` and its reading; ``forced`` gives some junctions their
     pairing (a reading of a junction the eye cannot pair alone, :mod:`knotasp.sim.hypotheses`)."""
-    graph, split = split_two_in_one(view, graph, frozenset(forced or {}))
-    forced = {**(forced or {}), **split}
+    forced = forced or {}
+    graph, split = split_two_in_one(view, graph, frozenset(forced))
+    forced = {**forced, **split}
     pairings = _pairings(view, graph, False, forced)
     start = left_end(graph, clamp, view.width, view)
     try:
