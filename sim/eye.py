@@ -34,6 +34,13 @@ MIN_HEIGHT_GAP = 0.0015  # m: upper and lower strands closer than this are not t
 # Where the rope top at a junction stays below this many times a single rope's top, no strand lies
 # on another there (one rope on the table is one diameter high, a crossing two): strands touch.
 TOUCH_HEIGHT = 1.5
+# A crossing's upper strand lies on the lower: the rope top at its centre stands about two ropes
+# high, or rope stands on rope beside the centre. A strand pressed against another rides part-way up
+# it and crosses nothing. Of the four-branch junctions of session 33's 777 frames, the 1,473 within
+# 1.5 rope widths of a true crossing stood 1.84-2.6 times one rope's top, and every one stood 1.9 or
+# had rope on rope within a rope width of its centre; the 364 two widths or more from any, 1.26-2.21
+# (median 1.44), and 7 of them did.
+CROSSING_TOP = 1.9
 # m: the project's ropes are 0.8 m or longer (a rig fact, like the clamp colour). Seen much
 # shorter, most of the rope is hidden, off the table or out of view, and what is seen says
 # nothing about the state (a simulation that blew up leaves the clamped stub only).
@@ -527,6 +534,16 @@ STACK_REACH = 0.5
 # Rope widths squared: one strand lying on one other covers w**2 / sin(angle) of it, 2 at the
 # twists seen (1.6-2.1); a place more than this is rope on rope on rope, more than one crossing.
 ONE_CROSSING_AREA = 3.0
+
+
+def rope_on_rope(view: View, graph: SkeletonGraph, junction: int) -> bool:
+    """Whether one strand lies on another at the junction, as at a crossing: the rope top within a
+    rope width of its centre stands ``CROSSING_TOP`` times the rope lying on the table, or one of
+    the places where rope lies on rope (:func:`lifted_places`) is that near its centre."""
+    lying, centre = lying_top(graph, view), graph.junctions[junction].centre
+    if view.top_near(centre, view.width) >= CROSSING_TOP * lying:
+        return True
+    return any(np.linalg.norm(place - centre) <= view.width for place, _ in lifted_places(view, graph, junction, lying))
 
 
 def lifted_places(view: View, graph: SkeletonGraph, junction: int, lying: float) -> list[tuple[np.ndarray, float]]:
@@ -1061,7 +1078,8 @@ def _pairings(
         if j in forced:
             continue
         ports = graph.ports(j)
-        flat = len(ports) == 4 and only_touching(view, graph, j)
+        # Strands pressed together without one lying on the other touch too.
+        flat = len(ports) == 4 and (only_touching(view, graph, j) or not rope_on_rope(view, graph, j))
         touch = touch_pairings(graph, j, 1.5 * width, kiss, either) if flat else []
         if touch:
             choices[j] = touch

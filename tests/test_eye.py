@@ -270,15 +270,30 @@ def test_a_shallow_crossing_is_read_as_a_crossing_by_checking_the_expected_state
     assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
 
 
+@pytest.mark.parametrize("name", ["overhand-right-s78-0035.npz", "overhand-right-s79-0015.npz"])
+def test_strands_pressed_together_where_no_rope_lies_on_rope_touch(name: str) -> None:
+    # Saved last kinks of overhand-right trial seeds 78 and 79 (session 33), pulled into new
+    # loops. Two strands pressed side by side make a four-branch junction whose rope top stays
+    # below two ropes high, with no rope on rope by its centre: they touch. Read as crossings,
+    # the first view was the new kink `1u+ 2u- 2l- 1l+` and the second three crossings, both wrong.
+    rgb, depth, camera, truth, _ = frame(name)
+    seen = eye.rope_graph(rgb, depth, camera)
+    view, graph = seen.view, seen.graph
+    four = [j for j in range(len(graph.junctions)) if len(graph.ports(j)) == 4]
+    assert any(not eye.only_touching(view, graph, j) and not eye.rope_on_rope(view, graph, j) for j in four)
+    read = eye.perceive(rgb, depth, camera)
+    assert read.state is not None and read.state.relabelled() == truth.relabelled()
+
+
 def test_a_flat_crossing_never_says_what_changed() -> None:
     # Figure-eight trial seed 0: the plain eye misread an earlier frame (eight crossings, true
-    # six), and here two strands side by side make a flat "crossing" where the true state has
-    # none. Read either way round, the view fits a state one move on from the misread one; a flat
-    # crossing may be no crossing at all, so the eye, whose last state was another, stays unsure.
+    # six), and here a crossing is flat. Two strands pressed side by side elsewhere, where no rope
+    # lies on rope, touch (until session 33 they were a second flat crossing, and read either way
+    # round the view fitted a state one move on from the misread one). The one reading left is the
+    # true state, which is no candidate: the eye, whose last state was another, stays unsure.
     rgb, depth, camera, truth, previous = frame("figure-eight-s0-0098.npz")
     assert eye.perceive(rgb, depth, camera).unsure.kind == eye.FLAT
-    fitting = readings(rgb, depth, camera).states & {c.relabelled() for c in expected(previous)}
-    assert fitting and truth.relabelled() not in fitting
+    assert readings(rgb, depth, camera).states == {truth.relabelled()}
     assert read_with_candidates(rgb, depth, camera, expected(previous), previous).state is None
 
 

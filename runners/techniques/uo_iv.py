@@ -105,7 +105,8 @@ class UncrossEnd(Technique):
         other = obs.symbol_arc(passage_index(state, step.crossings[0], "l" if up_end else "u"))
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         length = self.pull(step, state, obs)
-        pull = Move(hold, [length * pull_way(obs, s0, hold, other, outward, length, p)], lift=0.0)
+        way = pull_way(obs, s0, hold, other, outward, length, p, loop)
+        pull = Move(hold, [length * way], lift=0.0)
         shallow = obs.crossing_angle(s0, other, p.square_reach) < p.square_angle
         if done and shallow and not attempt.stale and abs(tip - s0) > 2 * p.near:
             pull = square_up(obs, s0, other, outward, p)  # the pulls closed the crossing: opened first
@@ -179,14 +180,23 @@ class UncrossEnd(Technique):
 
 
 def pull_way(obs: Observation, s0: float, hold: float, other: float, outward: float, length: float,
-             p: RunnerParams) -> np.ndarray:  # fmt: skip
+             p: RunnerParams, loop: bool = False) -> np.ndarray:  # fmt: skip
     """Unit direction in which a down-end held at arc ``hold`` is pulled ``length`` back through
     its crossing at arc ``s0`` (the other strand's passage at arc ``other``): back along the rope
     at the hold, turned by the least of ``pull_turns`` steps up to ``pull_turn`` either way that
     lays the drawn piece, from the crossing to where the hold ends up, ``pull_clear`` from other
     rope; straight back where none does.  Pulled straight on a curved piece, the drawn rope cuts
-    across the loop behind the crossing and over what lies there (docs/runner.md, UO_IV)."""
+    across the loop behind the crossing and over what lies there (docs/runner.md, UO_IV).
+
+    At a kink (``loop``) the pull is first turned ``kink_open`` of the way out of the loop, away
+    from its middle: pulled along itself, the loop ahead of the hand is pushed together and
+    buckles into a new kink, where pulled out of it, it is drawn taut."""
     back = -outward * obs.tangent(hold, p.tangent_reach)
+    if loop:
+        lo, hi = sorted((s0, other))
+        out = obs.point(hold) - obs.line[(obs.arc > lo) & (obs.arc < hi)].mean(axis=0)
+        turned_out = (1.0 - p.kink_open) * back + p.kink_open * out / np.linalg.norm(out)
+        back = turned_out / np.linalg.norm(turned_out)
     behind = (obs.arc - s0) * outward
     # All rope but the end's piece being drawn and the other strand's arms at the crossing.
     rest = obs.line[((behind < -(2 * p.near + length)) | (behind > p.near)) & (np.abs(obs.arc - other) > p.near)]
