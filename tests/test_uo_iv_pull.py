@@ -91,6 +91,28 @@ def test_a_kinks_pull_is_kink_pull_long_or_just_what_draws_the_tip_out(end: floa
     assert move.length == pytest.approx(0.04 if end == 0.3 else end + params.near)
 
 
+def test_a_kinks_pull_is_turned_half_way_out_of_its_loop() -> None:
+    """Pulled back along the rope at the hold, the hand would push the loop ahead of it together
+    (it buckles into a new kink); the pull is turned ``kink_open`` of the way to straight out of
+    the loop, away from its middle, and it still draws the end's piece back towards the hold."""
+    obs = kink_view(np.radians(80))
+    technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
+    (move,) = technique.candidates(first_step(), KINK, obs, Attempt(1))
+    s0, other = obs.passage_arcs[1], obs.passage_arcs[0]
+    held = obs.point(move.at)
+    way = move.path[0] / np.linalg.norm(move.path[0])
+    back = -obs.tangent(move.at, PARAMS.tangent_reach)
+    out = held - obs.line[(obs.arc > other) & (obs.arc < s0)].mean(axis=0)
+    out /= np.linalg.norm(out)
+    assert way @ out > back @ out  # further out of the loop than straight back
+    assert way @ back > 0.0  # and still back along the rope
+    straight = replace(PARAMS, kink_open=0.0)
+    (pulled,) = UncrossEnd(Context(straight, resolve_state("E_l-E_r"), None, lambda _: None)).candidates(
+        first_step(), KINK, obs, Attempt(1)
+    )
+    assert pulled.path[0] / np.linalg.norm(pulled.path[0]) == pytest.approx(back, abs=1e-6)
+
+
 @pytest.mark.parametrize(("points", "long"), [(33, False), (40, True)])
 def test_a_down_end_is_pulled_pull_most_unless_it_trails_long_end(points: int, long: bool) -> None:
     """An end whose crossing is not its own loop's (the overhand's last passage, ``3l-``) is
