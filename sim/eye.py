@@ -36,11 +36,11 @@ MIN_HEIGHT_GAP = 0.0015  # m: upper and lower strands closer than this are not t
 TOUCH_HEIGHT = 1.5
 # A crossing's upper strand lies on the lower: the rope top at its centre stands about two ropes
 # high, or rope stands on rope beside the centre. A strand pressed against another rides part-way up
-# it and crosses nothing. Of the four-branch junctions of session 33's 777 frames, the 1,473 within
-# 1.5 rope widths of a true crossing stood 1.84-2.6 times one rope's top, and every one stood 1.9 or
-# had rope on rope within a rope width of its centre; the 364 two widths or more from any, 1.26-2.21
-# (median 1.44), and 7 of them did.
-CROSSING_TOP = 1.9
+# it and crosses nothing. Of the four-branch junctions of session 33's 777 ravel frames, the 1,473
+# within 1.5 rope widths of a true crossing stood 1.84-2.6 times one rope's top; the 364 two widths or
+# more from any, 1.26-2.21 (median 1.44, 18 of them 1.8 or more). A tie's shallow crossing stood 1.85.
+CROSSING_TOP = 1.8
+PLACE_REACH = 1.5  # rope widths from a junction's centre within which rope on rope makes it a crossing
 # m: the project's ropes are 0.8 m or longer (a rig fact, like the clamp colour). Seen much
 # shorter, most of the rope is hidden, off the table or out of view, and what is seen says
 # nothing about the state (a simulation that blew up leaves the clamped stub only).
@@ -539,11 +539,12 @@ ONE_CROSSING_AREA = 3.0
 def rope_on_rope(view: View, graph: SkeletonGraph, junction: int) -> bool:
     """Whether one strand lies on another at the junction, as at a crossing: the rope top within a
     rope width of its centre stands ``CROSSING_TOP`` times the rope lying on the table, or one of
-    the places where rope lies on rope (:func:`lifted_places`) is that near its centre."""
+    the places where rope lies on rope (:func:`lifted_places`) is ``PLACE_REACH`` from it."""
     lying, centre = lying_top(graph, view), graph.junctions[junction].centre
     if view.top_near(centre, view.width) >= CROSSING_TOP * lying:
         return True
-    return any(np.linalg.norm(place - centre) <= view.width for place, _ in lifted_places(view, graph, junction, lying))
+    near = PLACE_REACH * view.width
+    return any(np.linalg.norm(place - centre) <= near for place, _ in lifted_places(view, graph, junction, lying))
 
 
 def lifted_places(view: View, graph: SkeletonGraph, junction: int, lying: float) -> list[tuple[np.ndarray, float]]:

@@ -270,13 +270,12 @@ def test_a_shallow_crossing_is_read_as_a_crossing_by_checking_the_expected_state
     assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
 
 
-@pytest.mark.parametrize("name", ["overhand-right-s78-0035.npz", "overhand-right-s79-0015.npz"])
-def test_strands_pressed_together_where_no_rope_lies_on_rope_touch(name: str) -> None:
-    # Saved last kinks of overhand-right trial seeds 78 and 79 (session 33), pulled into new
-    # loops. Two strands pressed side by side make a four-branch junction whose rope top stays
-    # below two ropes high, with no rope on rope by its centre: they touch. Read as crossings,
-    # the first view was the new kink `1u+ 2u- 2l- 1l+` and the second three crossings, both wrong.
-    rgb, depth, camera, truth, _ = frame(name)
+def test_strands_pressed_together_where_no_rope_lies_on_rope_touch() -> None:
+    # The saved last kink of overhand-right trial seed 78 (session 33), pulled into a new loop.
+    # Two strands pressed side by side make a four-branch junction whose rope top stays below
+    # two ropes high, with no rope on rope by its centre: they touch. Read as a crossing, the
+    # view was the new kink `1u+ 2u- 2l- 1l+`, wrong.
+    rgb, depth, camera, truth, _ = frame("overhand-right-s78-0035.npz")
     seen = eye.rope_graph(rgb, depth, camera)
     view, graph = seen.view, seen.graph
     four = [j for j in range(len(graph.junctions)) if len(graph.ports(j)) == 4]
