@@ -536,11 +536,11 @@ STACK_REACH = 0.5
 ONE_CROSSING_AREA = 3.0
 
 
-def rope_on_rope(view: View, graph: SkeletonGraph, junction: int) -> bool:
+def rope_on_rope(view: View, graph: SkeletonGraph, junction: int, lying: float) -> bool:
     """Whether one strand lies on another at the junction, as at a crossing: the rope top within a
-    rope width of its centre stands ``CROSSING_TOP`` times the rope lying on the table, or one of
-    the places where rope lies on rope (:func:`lifted_places`) is ``PLACE_REACH`` from it."""
-    lying, centre = lying_top(graph, view), graph.junctions[junction].centre
+    rope width of its centre stands ``CROSSING_TOP`` times the ``lying`` rope's top, or one of the
+    places where rope lies on rope (:func:`lifted_places`) is within ``PLACE_REACH`` rope widths of it."""
+    centre = graph.junctions[junction].centre
     if view.top_near(centre, view.width) >= CROSSING_TOP * lying:
         return True
     near = PLACE_REACH * view.width
@@ -1072,6 +1072,8 @@ def _pairings(
 ) -> tuple[dict[int, list[dict]], frozenset[int]]:
     """How the ports of every junction may pair up, and which junctions are touches."""
     width = view.width
+    # The rope top of rope on the table, once per view (only a junction of four branches needs it).
+    lying = lying_top(graph, view) if any(len(graph.ports(j)) == 4 for j in range(len(graph.junctions))) else 0.0
     # Four branches with one rope's height between them: strands touching, not crossing.
     choices: dict[int, list[dict]] = {j: [pairing] for j, pairing in forced.items()}
     touches = set()
@@ -1080,7 +1082,7 @@ def _pairings(
             continue
         ports = graph.ports(j)
         # Strands pressed together without one lying on the other touch too.
-        flat = len(ports) == 4 and (only_touching(view, graph, j) or not rope_on_rope(view, graph, j))
+        flat = len(ports) == 4 and (only_touching(view, graph, j) or not rope_on_rope(view, graph, j, lying))
         touch = touch_pairings(graph, j, 1.5 * width, kiss, either) if flat else []
         if touch:
             choices[j] = touch

@@ -279,7 +279,8 @@ def test_strands_pressed_together_where_no_rope_lies_on_rope_touch() -> None:
     seen = eye.rope_graph(rgb, depth, camera)
     view, graph = seen.view, seen.graph
     four = [j for j in range(len(graph.junctions)) if len(graph.ports(j)) == 4]
-    assert any(not eye.only_touching(view, graph, j) and not eye.rope_on_rope(view, graph, j) for j in four)
+    lying = eye.lying_top(graph, view)
+    assert any(not eye.only_touching(view, graph, j) and not eye.rope_on_rope(view, graph, j, lying) for j in four)
     read = eye.perceive(rgb, depth, camera)
     assert read.state is not None and read.state.relabelled() == truth.relabelled()
 

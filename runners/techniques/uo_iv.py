@@ -105,8 +105,7 @@ class UncrossEnd(Technique):
         other = obs.symbol_arc(passage_index(state, step.crossings[0], "l" if up_end else "u"))
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
         length = self.pull(step, state, obs)
-        way = pull_way(obs, s0, hold, other, outward, length, p, loop)
-        pull = Move(hold, [length * way], lift=0.0)
+        pull = Move(hold, [length * pull_way(obs, s0, hold, other, outward, length, p, loop)], lift=0.0)
         shallow = obs.crossing_angle(s0, other, p.square_reach) < p.square_angle
         if done and shallow and not attempt.stale and abs(tip - s0) > 2 * p.near:
             pull = square_up(obs, s0, other, outward, p)  # the pulls closed the crossing: opened first
