@@ -262,6 +262,7 @@ def _pixel_at(path: np.ndarray, reach: float) -> np.ndarray:
 
 PAIR_REACHES = (1.0, 2.0, 3.0)  # multiples of ``reach`` tried in turn by :func:`pair_ports`
 PAIR_MARGIN = 0.25  # the best pairing must be straighter than the next by this much (sum of cosines)
+APEX_SPREAD = 2.0  # pair reaches (3 rope widths) at most between the two branches of one bend of a kiss
 THROUGH = -1.0  # sum of cosines at most: two strands run on through a crossing, bending < 60 degrees on the whole
 
 
@@ -342,13 +343,22 @@ def touch_pairings(
         ((bend(pairs), pairs) for pairs in (((a, b), (c, d)), ((a, d), (b, c)))), key=lambda o: o[0]
     )
     crossing = bend(((a, c), (b, d)))
-    if (straight <= -1.0 or kiss) and bend(other) - straight >= PAIR_MARGIN:
+    # A kiss's bends each leave the junction by two branches side by side at its apex; where the
+    # straighter pairing joins branches from the two ends of a long junction (strands pressed
+    # together along a stretch), a loop pressed against a strand is as likely: both are asked for.
+    kissing = kiss and all(_apart(graph, p, q) <= APEX_SPREAD * reach for p, q in best)
+    if (straight <= -1.0 or kissing) and bend(other) - straight >= PAIR_MARGIN:
         options = [best]  # (the bends of a kiss are sharp: only the straighter one is asked for)
     elif crossing <= -1.0 and straight - crossing >= PAIR_MARGIN and not kiss and not either:
         options = []
     else:
         options = [best, other]
     return [{p: q for pair in pairs for p, q in (pair, pair[::-1])} for pairs in options]
+
+
+def _apart(graph: SkeletonGraph, port: tuple[int, int], other: tuple[int, int]) -> float:
+    """Pixels between the places where two ports' branches leave their junction."""
+    return float(np.hypot(*(graph.leaving(port)[0] - graph.leaving(other)[0])))
 
 
 def trace(

@@ -285,6 +285,17 @@ def test_strands_pressed_together_where_no_rope_lies_on_rope_touch() -> None:
     assert read.state is not None and read.state.relabelled() == truth.relabelled()
 
 
+def test_a_loop_pressed_against_a_strand_along_a_long_junction_is_not_guessed() -> None:
+    # The square's default ravel (session 34): the right half's pull left a kink whose loop lies
+    # pressed against the clamped end's strand, a junction five rope widths long with two branches
+    # at each end. The straighter pairing of a kiss joined branches from its two ends and read
+    # the kink before the overhand, wrong; a loop pressed against a strand pairs them the other
+    # way, and nothing in the view tells the two apart.
+    rgb, depth, camera, truth, previous = frame("square-default-0031.npz")
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.TOUCHING
+    assert read_with_candidates(rgb, depth, camera, expected(previous), previous).state is None
+
+
 def test_a_flat_crossing_never_says_what_changed() -> None:
     # Figure-eight trial seed 0: the plain eye misread an earlier frame (eight crossings, true
     # six), and here a crossing is flat. Two strands pressed side by side elsewhere, where no rope
