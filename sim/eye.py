@@ -131,6 +131,7 @@ class Junction:
     centre: np.ndarray  # (row, col)
     region: np.ndarray  # bool mask of the pixels taken as this junction
     twin: bool = False  # one of two crossings that the skeleton made one (:func:`split_two_in_one`)
+    band: np.ndarray | None = None  # (k, 2): skeleton path of two strands side by side it joins (:func:`join_bands`)
 
 
 @dataclass
@@ -585,6 +586,73 @@ def two_ropes_broad(view: View, graph: SkeletonGraph, junction: int) -> bool:
     return _half_breadth(view.rope, graph.junctions[junction].centre, 4 * reach) >= SIDE_BY_SIDE * view.width / 2
 
 
+BAND_SAMPLES = (0.25, 0.5, 0.75)  # shares of a band's length at which it must be two ropes broad
+
+
+def join_bands(view: View, graph: SkeletonGraph) -> SkeletonGraph:
+    """The graph with every band made one junction: a skeleton strand two ropes broad along it
+    (:data:`SIDE_BY_SIDE`), never two ropes high (:data:`CROSSING_TOP`), between two three-branch
+    junctions.  It is two strands pressed side by side, which the skeleton drew as one where they
+    touch and split where they part: a touch with four branches, whose strands keep their sides
+    (:func:`band_pairing`)."""
+    lying = lying_top(graph, view)
+    while (k := _band(view, graph, lying)) is not None:
+        a, b = graph.strands[k].ends
+        path = graph.strands[k].path
+        region = graph.junctions[a].region | graph.junctions[b].region
+        region[tuple(path.T)] = True
+        junctions = list(graph.junctions)
+        junctions[a] = Junction(path[len(path) // 2], region, band=path)
+        junctions[b] = Junction(graph.junctions[b].centre, np.zeros_like(region))  # joined into ``a``
+        strands = [
+            Strand(st.path, (a if st.ends[0] == b else st.ends[0], a if st.ends[1] == b else st.ends[1]), st.seen)
+            for i, st in enumerate(graph.strands)
+            if i != k
+        ]
+        graph = SkeletonGraph(junctions, strands)
+    return graph
+
+
+def _band(view: View, graph: SkeletonGraph, lying: float) -> int | None:
+    """A strand of ``graph`` that is a band (:func:`join_bands`), or None."""
+    threes = {j for j in range(len(graph.junctions)) if len(graph.ports(j)) == 3}
+    reach = int(np.ceil(3 * view.width))
+    for k, strand in enumerate(graph.strands):
+        a, b = strand.ends
+        if a is None or b is None or a == b or a not in threes or b not in threes:
+            continue
+        points = [strand.path[int(share * (len(strand.path) - 1))] for share in BAND_SAMPLES]
+        broad = all(_half_breadth(view.rope, point, reach) >= SIDE_BY_SIDE * view.width / 2 for point in points)
+        # Strands that cross along the band (one rolls over the other) lie two ropes high where they do.
+        along = [*strand.path, graph.junctions[a].centre, graph.junctions[b].centre]
+        if broad and max(view.top_near(point, view.width) for point in along) < CROSSING_TOP * lying:
+            return k
+    return None
+
+
+def band_pairing(graph: SkeletonGraph, junction: int, reach: float) -> Pairing | None:
+    """How the strands of a band (:func:`join_bands`) pass it: each comes in at one end and leaves
+    at the other on the side it came in on, for side by side neither crosses the other.  None
+    unless each end has one branch to either side of the band."""
+    band = graph.junctions[junction].band
+    ends = (band[0], band[-1])
+    # The band's direction at each end, both ways from its first pixel to its last (it may bend).
+    along = (pixel_xy(_pixel_at(band, reach) - band[0]), pixel_xy(band[-1] - _pixel_at(band[::-1], reach)))
+    sides: dict[tuple[int, float], tuple[int, int]] = {}
+    for port in graph.ports(junction):
+        path = graph.leaving(port)
+        end = int(np.hypot(*(path[0] - ends[1])) < np.hypot(*(path[0] - ends[0])))
+        off, axis = pixel_xy(_pixel_at(path, reach) - ends[end]), along[end]
+        sides[(end, float(np.sign(axis[0] * off[1] - axis[1] * off[0])))] = port
+    if set(sides) != {(end, side) for end in (0, 1) for side in (-1.0, 1.0)}:
+        return None
+    pairing = {}
+    for side in (-1.0, 1.0):
+        p, q = sides[(0, side)], sides[(1, side)]
+        pairing[p], pairing[q] = q, p
+    return pairing
+
+
 def split_two_in_one(
     view: View, graph: SkeletonGraph, skip: frozenset[int] = frozenset(), broad: frozenset[int] = frozenset()
 ) -> tuple[SkeletonGraph, dict[int, Pairing]]:
@@ -598,7 +666,9 @@ def split_two_in_one(
     forced: dict[int, Pairing] = {}
     lying = lying_top(graph, view)
     for j in range(len(graph.junctions)):
-        if j in skip or len(graph.ports(j)) != 4 or not (j in broad or two_ropes_broad(view, graph, j)):
+        if j in skip or graph.junctions[j].band is not None or len(graph.ports(j)) != 4:
+            continue
+        if not (j in broad or two_ropes_broad(view, graph, j)):
             continue
         found = lifted_places(view, graph, j, lying)
         if len(found) < 2:
@@ -1028,7 +1098,7 @@ def rope_graph(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> RopeGraph:
         marker = np.argwhere(clamp)
         at_clamp = free_touching_ends(graph, view, 1, lambda centre: np.hypot(*(marker - centre).T).min() < 2.0 * width)
         graph = at_clamp if at_clamp is not None else graph
-    return RopeGraph(view, graph, clamp)
+    return RopeGraph(view, join_bands(view, graph), clamp)
 
 
 Pairing = dict[tuple[int, int], tuple[int, int]]  # port -> the port the rope leaves a junction by
@@ -1091,6 +1161,14 @@ def _pairings(
         if j in forced:
             continue
         ports = graph.ports(j)
+        if junction.band is not None:
+            band = band_pairing(graph, j, 1.5 * width)
+            if band is None:
+                detail = f"strands side by side {view.where(junction.centre)} part on the same side at one end"
+                raise Ambiguous(TOUCHING, detail, view.table_xy(junction.centre))
+            choices[j] = [band]
+            touches.add(j)
+            continue
         # Strands pressed together without one lying on the other touch too.
         flat = len(ports) == 4 and (only_touching(view, graph, j) or not rope_on_rope(view, graph, j, lying))
         touch = touch_pairings(graph, j, 1.5 * width, kiss, either) if flat else []

@@ -285,6 +285,20 @@ def test_strands_pressed_together_where_no_rope_lies_on_rope_touch() -> None:
     assert read.state is not None and read.state.relabelled() == truth.relabelled()
 
 
+def test_two_strands_pressed_side_by_side_along_a_stretch_touch_and_keep_their_sides() -> None:
+    # Overhand-right trial seed 1 (session 33), the last kink: out of its crossing the loop's two
+    # sides lie pressed together for 5 cm, and the skeleton draws them as one strand between two
+    # three-branch junctions (the eye was unsure there). Never two ropes high along it, the band
+    # is a touch; each strand leaves it on the side it came in on. (Where strands cross along a
+    # band, test frame overhand-right-s2-0048 above, the rope top reaches two ropes: no touch.)
+    rgb, depth, camera, truth, _ = frame("overhand-right-s1-0015.npz")
+    graph = eye.rope_graph(rgb, depth, camera).graph
+    assert sum(junction.band is not None for junction in graph.junctions) == 1
+    assert all(len(graph.ports(j)) != 3 for j in range(len(graph.junctions)))
+    read = eye.perceive(rgb, depth, camera)
+    assert read.state is not None and read.state.relabelled() == truth.relabelled()
+
+
 def test_a_loop_pressed_against_a_strand_along_a_long_junction_is_not_guessed() -> None:
     # The square's default ravel (session 34): the right half's pull left a kink whose loop lies
     # pressed against the clamped end's strand, a junction five rope widths long with two branches
