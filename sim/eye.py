@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -131,7 +131,7 @@ class Junction:
     centre: np.ndarray  # (row, col)
     region: np.ndarray  # bool mask of the pixels taken as this junction
     twin: bool = False  # one of two crossings that the skeleton made one (:func:`split_two_in_one`)
-    band: np.ndarray | None = None  # (k, 2): skeleton path of two strands side by side it joins (:func:`join_bands`)
+    band: Band | None = None  # two strands side by side that it joins, touching (:func:`join_bands`)
 
 
 @dataclass
@@ -586,71 +586,113 @@ def two_ropes_broad(view: View, graph: SkeletonGraph, junction: int) -> bool:
     return _half_breadth(view.rope, graph.junctions[junction].centre, 4 * reach) >= SIDE_BY_SIDE * view.width / 2
 
 
-BAND_SAMPLES = (0.25, 0.5, 0.75)  # shares of a band's length at which it must be two ropes broad
+SIDE_REACH = 2.0  # rope widths out of a band's end at which the side each strand leaves on is taken
+SIDE_APART = 0.5  # rope widths: the two strands there lie at least this far apart across the band's way out
+
+
+@dataclass(frozen=True)
+class Band:
+    """Two strands side by side, made one junction (:func:`merge_band`): where the shared stretch
+    ended, and which way its ends point out of it."""
+
+    junction: int
+    ends: tuple[np.ndarray, np.ndarray]  # (row, column) of the stretch's two ends
+    outward: tuple[np.ndarray, np.ndarray]  # unit (x right, y up): from each end away from the stretch
+    stacked: bool  # rope lies on rope somewhere along it: the strands cannot merely touch
+    twice: bool  # rope lies on rope at two places along it: if the strands cross, they cross at both
+
+    def pairing(self, graph: SkeletonGraph, width: float, crosses: bool) -> Pairing | None:
+        """How the four ports pair up if the strands cross along the stretch (each goes on at the
+        other end on the other side) or not (each keeps its side); None if the sides are unclear."""
+        ports = graph.ports(self.junction)
+        by_end: tuple[list, list] = ([], [])
+        for port in ports:
+            start = graph.leaving(port)[0]
+            by_end[int(np.argmin([np.hypot(*(start - end)) for end in self.ends]))].append(port)
+        if len(ports) != 4 or len(by_end[0]) != 2:
+            return None
+
+        def offset(port: tuple[int, int], end: int) -> float:  # px to the left of the way out
+            path = graph.leaving(port)
+            there = pixel_xy(path[min(len(path) - 1, int(SIDE_REACH * width))] - self.ends[end])
+            out = self.outward[end]
+            return float(out[0] * there[1] - out[1] * there[0])
+
+        # Each end's port to the left of the way out first; seen along the stretch from end 0 to
+        # end 1, the left one at end 0 is on the right, at end 1 on the left.
+        (a_left, a_right), (b_left, b_right) = (sorted(by_end[e], key=lambda q, e=e: -offset(q, e)) for e in (0, 1))
+        apart = min(offset(a_left, 0) - offset(a_right, 0), offset(b_left, 1) - offset(b_right, 1))
+        if apart < SIDE_APART * width:
+            return None
+        pairs = ((a_left, b_left), (a_right, b_right)) if crosses else ((a_left, b_right), (a_right, b_left))
+        return {p: q for pair in pairs for p, q in (pair, pair[::-1])}
+
+
+def side_by_side(graph: SkeletonGraph, view: View) -> Callable[[np.ndarray], bool]:
+    """A test of whether the rope along a piece of skeleton is two ropes broad (two strands that
+    touch along it), against the median breadth over the skeleton, most of which is one rope;
+    never, without the rope mask."""
+    if view.rope is None:
+        return lambda path: False
+    half = cv2.distanceTransform(view.rope.astype(np.uint8), cv2.DIST_L2, 5)  # px to the rope's edge
+
+    def breadth(path: np.ndarray) -> float:
+        return float(np.median(half[path[:, 0], path[:, 1]]))
+
+    one_rope = breadth(np.vstack([st.path for st in graph.strands]))
+    return lambda path: breadth(path) >= SIDE_BY_SIDE * one_rope
+
+
+def band_strands(graph: SkeletonGraph, view: View) -> list[int]:
+    """Strands between two different three-branch junctions where the rope is two ropes broad:
+    where two strands run side by side, touching, the skeleton merges them into one between
+    two Y junctions (a loop between two Y junctions is one rope broad)."""
+    degree = {j: len(graph.ports(j)) for j in range(len(graph.junctions))}
+    between = [
+        k
+        for k, st in enumerate(graph.strands)
+        if None not in st.ends and st.ends[0] != st.ends[1] and degree[st.ends[0]] == degree[st.ends[1]] == 3
+    ]
+    broad = side_by_side(graph, view)
+    return [k for k in between if broad(graph.strands[k].path)]
+
+
+def merge_band(graph: SkeletonGraph, strand: int, view: View) -> tuple[SkeletonGraph, Band]:
+    """The graph with the two Y junctions at the ends of ``strand`` made one junction of four
+    branches (two strands side by side), centred where the merged rope is highest, so that
+    a crossing hidden along it is measured there (:func:`strand_height`).  Rope lies on rope
+    along it where its top, or the top at either Y, stands ``CROSSING_TOP`` times the lying rope:
+    strands pressed side by side ride part-way up each other, 1.4-1.6 times."""
+    path = graph.strands[strand].path
+    a, b = graph.strands[strand].ends
+    top = path[int(np.argmax(view.height(path)))].astype(float)
+    lying = lying_top(graph, view)
+    along = [*path, graph.junctions[a].centre, graph.junctions[b].centre]
+    stacked = max(view.top_near(point, view.width) for point in along) >= CROSSING_TOP * lying
+    junctions = list(graph.junctions)
+    junctions[a] = Junction(top, junctions[a].region | junctions[b].region)
+    strands = [
+        Strand(st.path, tuple(a if e == b else e for e in st.ends)) for k, st in enumerate(graph.strands) if k != strand
+    ]
+    inward = [port_direction(graph, (strand, side), 1.5 * view.width) for side in (0, 1)]
+    merged = SkeletonGraph(junctions, strands)
+    twice = len(lifted_places(view, merged, a, lying)) > 1
+    return merged, Band(a, (path[0], path[-1]), (-inward[0], -inward[1]), stacked, twice)
 
 
 def join_bands(view: View, graph: SkeletonGraph) -> SkeletonGraph:
-    """The graph with every band made one junction: a skeleton strand two ropes broad along it
-    (:data:`SIDE_BY_SIDE`), never two ropes high (:data:`CROSSING_TOP`), between two three-branch
-    junctions.  It is two strands pressed side by side, which the skeleton drew as one where they
-    touch and split where they part: a touch with four branches, whose strands keep their sides
-    (:func:`band_pairing`)."""
-    lying = lying_top(graph, view)
-    while (k := _band(view, graph, lying)) is not None:
-        a, b = graph.strands[k].ends
-        path = graph.strands[k].path
-        region = graph.junctions[a].region | graph.junctions[b].region
-        region[tuple(path.T)] = True
-        junctions = list(graph.junctions)
-        junctions[a] = Junction(path[len(path) // 2], region, band=path)
-        junctions[b] = Junction(graph.junctions[b].centre, np.zeros_like(region))  # joined into ``a``
-        strands = [
-            Strand(st.path, (a if st.ends[0] == b else st.ends[0], a if st.ends[1] == b else st.ends[1]), st.seen)
-            for i, st in enumerate(graph.strands)
-            if i != k
-        ]
-        graph = SkeletonGraph(junctions, strands)
-    return graph
-
-
-def _band(view: View, graph: SkeletonGraph, lying: float) -> int | None:
-    """A strand of ``graph`` that is a band (:func:`join_bands`), or None."""
-    threes = {j for j in range(len(graph.junctions)) if len(graph.ports(j)) == 3}
-    reach = int(np.ceil(3 * view.width))
-    for k, strand in enumerate(graph.strands):
-        a, b = strand.ends
-        if a is None or b is None or a == b or a not in threes or b not in threes:
-            continue
-        points = [strand.path[int(share * (len(strand.path) - 1))] for share in BAND_SAMPLES]
-        broad = all(_half_breadth(view.rope, point, reach) >= SIDE_BY_SIDE * view.width / 2 for point in points)
-        # Strands that cross along the band (one rolls over the other) lie two ropes high where they do.
-        along = [*strand.path, graph.junctions[a].centre, graph.junctions[b].centre]
-        if broad and max(view.top_near(point, view.width) for point in along) < CROSSING_TOP * lying:
-            return k
-    return None
-
-
-def band_pairing(graph: SkeletonGraph, junction: int, reach: float) -> Pairing | None:
-    """How the strands of a band (:func:`join_bands`) pass it: each comes in at one end and leaves
-    at the other on the side it came in on, for side by side neither crosses the other.  None
-    unless each end has one branch to either side of the band."""
-    band = graph.junctions[junction].band
-    ends = (band[0], band[-1])
-    # The band's direction at each end, both ways from its first pixel to its last (it may bend).
-    along = (pixel_xy(_pixel_at(band, reach) - band[0]), pixel_xy(band[-1] - _pixel_at(band[::-1], reach)))
-    sides: dict[tuple[int, float], tuple[int, int]] = {}
-    for port in graph.ports(junction):
-        path = graph.leaving(port)
-        end = int(np.hypot(*(path[0] - ends[1])) < np.hypot(*(path[0] - ends[0])))
-        off, axis = pixel_xy(_pixel_at(path, reach) - ends[end]), along[end]
-        sides[(end, float(np.sign(axis[0] * off[1] - axis[1] * off[0])))] = port
-    if set(sides) != {(end, side) for end in (0, 1) for side in (-1.0, 1.0)}:
-        return None
-    pairing = {}
-    for side in (-1.0, 1.0):
-        p, q = sides[(0, side)], sides[(1, side)]
-        pairing[p], pairing[q] = q, p
-    return pairing
+    """The graph with every band (:func:`band_strands`) whose strands cannot cross along it (no
+    rope lies on rope there) made one junction: a touch, whose strands keep their sides
+    (:meth:`Band.pairing`).  The bands left are read both ways by the candidate reader."""
+    while True:
+        for k in band_strands(graph, view):
+            merged, band = merge_band(graph, k, view)
+            if not band.stacked and band.pairing(merged, view.width, False) is not None:
+                merged.junctions[band.junction] = replace(merged.junctions[band.junction], band=band)
+                graph = merged
+                break
+        else:
+            return graph
 
 
 def split_two_in_one(
@@ -1161,12 +1203,8 @@ def _pairings(
         if j in forced:
             continue
         ports = graph.ports(j)
-        if junction.band is not None:
-            band = band_pairing(graph, j, 1.5 * width)
-            if band is None:
-                detail = f"strands side by side {view.where(junction.centre)} part on the same side at one end"
-                raise Ambiguous(TOUCHING, detail, view.table_xy(junction.centre))
-            choices[j] = [band]
+        if junction.band is not None:  # (its sides are clear: :func:`join_bands`)
+            choices[j] = [junction.band.pairing(graph, width, crosses=False)]
             touches.add(j)
             continue
         # Strands pressed together without one lying on the other touch too.

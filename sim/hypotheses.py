@@ -7,8 +7,9 @@ matters: the tip stops at the strand (*touch*: the stem ends there, no crossing)
 has just passed the strand's centre line (*cross*: a crossing whose stem ends right beyond it,
 upper or lower as the depth image says).  Two strands that run side by side, touching, make one
 skeleton strand between two Y junctions (a *band*): they pass each other along it without a
-crossing, or cross along it, which the side each leaves it on tells.  Every combination of
-stories over the bands and the T junctions is walked from E_l as the plain eye walks
+crossing, or cross along it, which the side each leaves it on tells (the plain eye already
+reads a band on which no rope lies on rope as a touch, :func:`knotasp.sim.eye.join_bands`).
+Every combination of stories over the bands and the T junctions is walked from E_l as the plain eye walks
 (:func:`knotasp.sim.eye.walk_rope`); a combination whose walk leaves rope out does not
 explain the image.  A crossing whose strands the depth image does not tell apart (a loop pulled
 tight, a strand pressed into the one under it) is read with either on top; as two strands side
@@ -21,10 +22,9 @@ candidate does.  Otherwise the eye stays unsure.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 from knotasp.sim import eye
 from knotasp.sim.world import Camera
@@ -34,8 +34,6 @@ from knotasp.solver import Setting, successors
 
 MAX_TEES = 3  # three-branch junctions read both ways at once (at most 4**3 walks)
 GROOVE_RUN = 1.3  # rope widths of a branch whose breadth tells a groove (as far as its height is taken)
-SIDE_REACH = 2.0  # rope widths out of a band's end at which the side each strand leaves on is taken
-SIDE_APART = 0.5  # rope widths: the two strands there lie at least this far apart across the band's way out
 STRAIGHT_THROUGH = -0.5  # cosine: the two branches of a T's strand run on through it (120 degrees or more)
 # What the plain eye is unsure of where a T junction may be read both ways.
 READ_BOTH_WAYS = (eye.THREE_BRANCH, eye.LOOSE_ENDS, eye.UNCOVERED, eye.SHALLOW, eye.FLAT, eye.TOUCHING)
@@ -51,44 +49,6 @@ class Story:
     junction: int
     stem: tuple[int, int] | None  # port of the stem's strand, in the graph the story is told on
     crosses: bool
-
-
-@dataclass(frozen=True)
-class Band:
-    """Two strands side by side, made one junction (:func:`_merge`): where the shared stretch
-    ended, and which way its ends point out of it."""
-
-    junction: int
-    ends: tuple[np.ndarray, np.ndarray]  # (row, column) of the stretch's two ends
-    outward: tuple[np.ndarray, np.ndarray]  # unit (x right, y up): from each end away from the stretch
-    stacked: bool  # rope lies on rope somewhere along it: the strands cannot merely touch
-    twice: bool  # rope lies on rope at two places along it: if the strands cross, they cross at both
-
-    def pairing(self, graph: eye.SkeletonGraph, width: float, crosses: bool) -> eye.Pairing | None:
-        """How the four ports pair up if the strands cross along the stretch (each goes on at the
-        other end on the other side) or not (each keeps its side); None if the sides are unclear."""
-        ports = graph.ports(self.junction)
-        by_end: tuple[list, list] = ([], [])
-        for port in ports:
-            start = graph.leaving(port)[0]
-            by_end[int(np.argmin([np.hypot(*(start - end)) for end in self.ends]))].append(port)
-        if len(ports) != 4 or len(by_end[0]) != 2:
-            return None
-
-        def offset(port: tuple[int, int], end: int) -> float:  # px to the left of the way out
-            path = graph.leaving(port)
-            there = eye.pixel_xy(path[min(len(path) - 1, int(SIDE_REACH * width))] - self.ends[end])
-            out = self.outward[end]
-            return float(out[0] * there[1] - out[1] * there[0])
-
-        # Each end's port to the left of the way out first; seen along the stretch from end 0 to
-        # end 1, the left one at end 0 is on the right, at end 1 on the left.
-        (a_left, a_right), (b_left, b_right) = (sorted(by_end[e], key=lambda q, e=e: -offset(q, e)) for e in (0, 1))
-        apart = min(offset(a_left, 0) - offset(a_right, 0), offset(b_left, 1) - offset(b_right, 1))
-        if apart < SIDE_APART * width:
-            return None
-        pairs = ((a_left, b_left), (a_right, b_right)) if crosses else ((a_left, b_right), (a_right, b_left))
-        return {p: q for pair in pairs for p, q in (pair, pair[::-1])}
 
 
 def neighbours(state: State) -> list[State]:
@@ -107,7 +67,7 @@ def stems(graph: eye.SkeletonGraph, junction: int, view: eye.View) -> list[tuple
         return []
     dirs = {p: eye.port_direction(graph, p, 1.5 * view.width) for p in ports}
     heights = {p: eye.port_height(view, graph, p) for p in ports}
-    broad, lying, run = side_by_side(graph, view), eye.lying_top(graph, view), int(GROOVE_RUN * view.width)
+    broad, lying, run = eye.side_by_side(graph, view), eye.lying_top(graph, view), int(GROOVE_RUN * view.width)
 
     def groove(port: tuple[int, int]) -> bool:
         path = graph.leaving(port)
@@ -123,21 +83,6 @@ def stems(graph: eye.SkeletonGraph, junction: int, view: eye.View) -> list[tuple
         if heights[high] - heights[low] < eye.MIN_HEIGHT_GAP or on_table:
             out.append(stem)
     return out
-
-
-def side_by_side(graph: eye.SkeletonGraph, view: eye.View) -> Callable[[np.ndarray], bool]:
-    """A test of whether the rope along a piece of skeleton is two ropes broad (two strands that
-    touch along it), against the median breadth over the skeleton, most of which is one rope;
-    never, without the rope mask."""
-    if view.rope is None:
-        return lambda path: False
-    half = cv2.distanceTransform(view.rope.astype(np.uint8), cv2.DIST_L2, 5)  # px to the rope's edge
-
-    def breadth(path: np.ndarray) -> float:
-        return float(np.median(half[path[:, 0], path[:, 1]]))
-
-    one_rope = breadth(np.vstack([st.path for st in graph.strands]))
-    return lambda path: breadth(path) >= eye.SIDE_BY_SIDE * one_rope
 
 
 def tees(graph: eye.SkeletonGraph) -> list[int]:
@@ -174,42 +119,6 @@ def _cross(
     return eye.SkeletonGraph(graph.junctions, strands), forced
 
 
-def _alongside(graph: eye.SkeletonGraph, view: eye.View) -> list[int]:
-    """Strands between two different three-branch junctions where the rope is two ropes broad:
-    where two strands run side by side, touching, the skeleton merges them into one between
-    two Y junctions (a loop between two Y junctions is one rope broad)."""
-    degree = {j: len(graph.ports(j)) for j in range(len(graph.junctions))}
-    between = [
-        k
-        for k, st in enumerate(graph.strands)
-        if None not in st.ends and st.ends[0] != st.ends[1] and degree[st.ends[0]] == degree[st.ends[1]] == 3
-    ]
-    broad = side_by_side(graph, view)
-    return [k for k in between if broad(graph.strands[k].path)]
-
-
-def _merge(graph: eye.SkeletonGraph, strand: int, view: eye.View) -> tuple[eye.SkeletonGraph, Band]:
-    """The graph with the two Y junctions at the ends of ``strand`` made one junction of four
-    branches (two strands side by side), centred where the merged rope is highest, so that
-    a crossing hidden along it is measured there (:func:`knotasp.sim.eye.strand_height`)."""
-    path = graph.strands[strand].path
-    a, b = graph.strands[strand].ends
-    top = path[int(np.argmax(view.height(path)))].astype(float)
-    junctions = list(graph.junctions)
-    junctions[a] = eye.Junction(top, junctions[a].region | junctions[b].region)
-    strands = [
-        eye.Strand(st.path, tuple(a if e == b else e for e in st.ends))
-        for k, st in enumerate(graph.strands)
-        if k != strand
-    ]
-    inward = [eye.port_direction(graph, (strand, side), 1.5 * view.width) for side in (0, 1)]
-    lying = eye.lying_top(graph, view)
-    stacked = float(view.height(path).max()) >= eye.TOUCH_HEIGHT * lying
-    merged = eye.SkeletonGraph(junctions, strands)
-    twice = len(eye.lifted_places(view, merged, a, lying)) > 1
-    return merged, Band(a, (path[0], path[-1]), (-inward[0], -inward[1]), stacked, twice)
-
-
 @dataclass(frozen=True)
 class Telling:
     """One combination of stories: the graph it gives, the pairings it forces at junctions, and
@@ -227,19 +136,19 @@ def _stories(seen: eye.RopeGraph) -> Iterator[Telling]:
     side that cross along it or not) and then the T junctions (touch first, then cross on the
     graph left)."""
     graph, view = seen.graph, seen.view
-    bands = _alongside(graph, view)[:MAX_TEES]
+    bands = eye.band_strands(graph, view)[:MAX_TEES]
     for readings in itertools.product(*([None, False, True] for _ in bands)):
         merged, told = graph, []
         for k, crosses in sorted(zip(bands, readings), reverse=True):  # later strands first: indices hold
             if crosses is not None:
-                merged, band = _merge(merged, k, view)
+                merged, band = eye.merge_band(merged, k, view)
                 told.append((band, crosses))
         # Strands that only touch along a band lie one rope high all along it.
         if not any(band.stacked and not crosses for band, crosses in told):
             yield from _tee_stories(merged, view, told)
 
 
-def _tee_stories(graph: eye.SkeletonGraph, view: eye.View, bands: Sequence[tuple[Band, bool]]) -> Iterator[Telling]:
+def _tee_stories(graph: eye.SkeletonGraph, view: eye.View, bands: Sequence[tuple[eye.Band, bool]]) -> Iterator[Telling]:
     """Every way of reading the T junctions of ``graph`` (none if there are too many), with the
     ``bands`` read as they say."""
     found = tees(graph)
