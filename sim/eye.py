@@ -328,14 +328,18 @@ def touch_pairings(
     """The ways the four ports of a junction where no strand lies on another can pair up.
 
     Each strand comes in and leaves on its own side, so its two ports are neighbours in the
-    order round the junction (a crossing's alternate). Directions are taken where the branches
-    have parted. One pairing if it is clear-cut and bends less than 60 degrees per strand;
+    order round the junction (a crossing's alternate): the order of the places the branches
+    pass ``reach`` px out, since two strands side by side leave in one direction and only where
+    they lie tells which is on which side. Directions are taken where the branches have
+    parted. One pairing if it is clear-cut and bends less than 60 degrees per strand;
     none if the junction looks like an X (a crossing pressed flat: read as a crossing, which
     the depth check refuses), unless ``kiss``: two bends touching at their apexes, )(, look
     like an X too; else both, and the trace decides (:func:`trace_rope`). With ``either``, an
     X-looking junction pairs both ways too (the candidate reader's stories, which the expected
     states decide)."""
-    (a, b, c, d), dirs = ports_around(graph, junction, reach)
+    _, dirs = ports_around(graph, junction, reach)
+    centre = graph.junctions[junction].centre
+    a, b, c, d = _round_the_places(graph, junction, [centre, centre], reach)
 
     def bend(pairs: tuple[tuple[tuple[int, int], tuple[int, int]], ...]) -> float:
         return sum(float(dirs[p] @ dirs[q]) for p, q in pairs)

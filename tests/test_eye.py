@@ -127,12 +127,12 @@ def test_a_junction_whose_every_branch_is_lifted_is_no_touch() -> None:
     assert read is None or read.relabelled() == truth.relabelled()
 
 
-@pytest.mark.xfail(strict=True, reason="an end laid along a strand past its crossing is paired the wrong way round")
 def test_an_end_laid_along_a_strand_past_its_crossing_is_not_misread() -> None:
     """The first swing of a fig7 ravel laid the end across a strand and on along it, touching,
-    for about a centimetre (two parallel skeleton strands between a crossing and a touch). Which
-    of the two lies on which side is noise, and the plain eye pairs the touch the wrong way
-    round (docs/runner.md, session 28: reading every pairing there made other frames wrong)."""
+    for about a centimetre (two parallel skeleton strands between a crossing and a touch). The
+    two leave the touch in one direction, so the order of their directions round it is noise,
+    and the plain eye paired the touch the wrong way round until session 34; the places where
+    the branches lie tell which is on which side."""
     rgb, depth, camera, truth, _ = frame("fig7-s8-0009.npz")
     read = eye.perceive(rgb, depth, camera).state
     assert read is None or read.relabelled() == truth.relabelled()
