@@ -138,6 +138,29 @@ def test_an_end_laid_along_a_strand_past_its_crossing_is_not_misread() -> None:
     assert read is None or read.relabelled() == truth.relabelled()
 
 
+@pytest.mark.xfail(strict=True, reason="the clamped end is told by the gaps to the marker, not by the clamp's axis")
+def test_an_end_lying_across_the_clamped_end_does_not_start_the_walk() -> None:
+    """Figure-eight trial seed 83 (session 34): the right end's tip lies across the clamped end.
+    The skeleton runs on from the clamped strand into the tip, and the strand cut short there
+    ends 0.7 rope widths from the clamp's marker, pointing into it: the walk starts at the wrong
+    end and reads the state backwards. The clamped end's own tip lies 0.35 rope widths from the
+    marker (median of 707 frames) but up to 1.8, so the gaps do not tell the two apart."""
+    rgb, depth, camera, truth, _ = frame("figure-eight-s83-0009.npz")
+    read = eye.perceive(rgb, depth, camera).state
+    assert read is None or read.relabelled() == truth.relabelled()
+
+
+@pytest.mark.xfail(strict=True, reason="a crossing just past a stretch of strands side by side is read at its middle")
+def test_a_crossing_just_past_strands_side_by_side_is_not_misread() -> None:
+    """Overhand trial seed 80 (session 34): two strands lie side by side for 5 cm and cross 2.5 to
+    4 rope widths past the junction where they part; the skeleton made one junction of the whole
+    stretch, and the crossing is read at its middle, where the strands' heights give the wrong
+    sign. Later frames of the run then confirmed the wrong state."""
+    rgb, depth, camera, truth, _ = frame("overhand-s80-0011.npz")
+    read = eye.perceive(rgb, depth, camera).state
+    assert read is None or read.relabelled() == truth.relabelled()
+
+
 def test_a_tip_just_under_a_strand_cannot_be_decided_and_stays_unsure() -> None:
     # The right end's tip is tucked under a strand (the strand lifted 3 mm over it). Whether
     # its last vertex is past the strand's centre line (a crossing: the true state) or short
