@@ -315,10 +315,15 @@ def _pair_ports(
     return table
 
 
+def port_directions(graph: SkeletonGraph, junction: int, reach: float) -> dict[tuple[int, int], np.ndarray]:
+    """The directions of the junction's ports over the reach where the branches have parted
+    (the last of :data:`PAIR_REACHES`)."""
+    return {p: port_direction(graph, p, PAIR_REACHES[-1] * reach) for p in graph.ports(junction)}
+
+
 def ports_around(graph: SkeletonGraph, junction: int, reach: float) -> tuple[list, dict]:
-    """The junction's ports in order round it, and their directions, over the reach where
-    the branches have parted (the last of :data:`PAIR_REACHES`)."""
-    dirs = {p: port_direction(graph, p, PAIR_REACHES[-1] * reach) for p in graph.ports(junction)}
+    """The junction's ports in the order of their directions round it, and those directions."""
+    dirs = port_directions(graph, junction, reach)
     return sorted(dirs, key=lambda p: float(np.arctan2(dirs[p][1], dirs[p][0]))), dirs
 
 
@@ -337,9 +342,8 @@ def touch_pairings(
     like an X too; else both, and the trace decides (:func:`trace_rope`). With ``either``, an
     X-looking junction pairs both ways too (the candidate reader's stories, which the expected
     states decide)."""
-    _, dirs = ports_around(graph, junction, reach)
-    centre = graph.junctions[junction].centre
-    a, b, c, d = _round_the_places(graph, junction, [centre, centre], reach)
+    dirs = port_directions(graph, junction, reach)
+    a, b, c, d = ports_round(graph, junction, graph.junctions[junction].centre, reach)
 
     def bend(pairs: tuple[tuple[tuple[int, int], tuple[int, int]], ...]) -> float:
         return sum(float(dirs[p] @ dirs[q]) for p, q in pairs)
@@ -757,7 +761,7 @@ def _twin_branches(
     branches next to each other round the junction."""
     if len(places) != 2:
         return None
-    around = _round_the_places(graph, junction, places, 1.5 * width)
+    around = ports_round(graph, junction, (places[0] + places[1]) / 2, 1.5 * width)
     place_of = {p: int(np.argmin([np.hypot(*(graph.leaving(p)[0] - c)) for c in places])) for p in around}
     first = [i for i, p in enumerate(around) if place_of[p] == 0]
     if len(first) != 2 or (first[1] - first[0]) not in (1, 3):
@@ -769,13 +773,13 @@ def _twin_branches(
     return branches
 
 
-def _round_the_places(graph: SkeletonGraph, junction: int, places: list[np.ndarray], reach: float) -> list:
-    """The junction's ports in order round the middle of two ``places`` in it, each where its
-    branch is ``reach`` px out (the directions the branches leave in do not order them: two may
-    leave side by side from the two ends of a long junction)."""
+def ports_round(graph: SkeletonGraph, junction: int, middle: np.ndarray, reach: float) -> list:
+    """The junction's ports in order round ``middle`` (row, column), each where its branch is
+    ``reach`` px out (the directions the branches leave in do not order them: two strands side
+    by side leave in one direction, and two may leave so from the two ends of a long junction)."""
 
     def angle(port: tuple[int, int]) -> float:
-        x, y = pixel_xy(_pixel_at(graph.leaving(port), reach) - (places[0] + places[1]) / 2)
+        x, y = pixel_xy(_pixel_at(graph.leaving(port), reach) - middle)
         return float(np.arctan2(y, x))
 
     return sorted(graph.ports(junction), key=angle)

@@ -9,8 +9,8 @@ upper or lower as the depth image says).  Two strands that run side by side, tou
 skeleton strand between two Y junctions (a *band*): they pass each other along it without a
 crossing, or cross along it, which the side each leaves it on tells (the plain eye already
 reads a band on which no rope lies on rope as a touch, :func:`knotasp.sim.eye.join_bands`).
-Every combination of stories over the bands and the T junctions is walked from E_l as the plain eye walks
-(:func:`knotasp.sim.eye.walk_rope`); a combination whose walk leaves rope out does not
+Every combination of stories over the bands and the T junctions is walked from E_l as the
+plain eye walks (:func:`knotasp.sim.eye.walk_rope`); a combination whose walk leaves rope out does not
 explain the image.  A crossing whose strands the depth image does not tell apart (a loop pulled
 tight, a strand pressed into the one under it) is read with either on top; as two strands side
 by side can look the same, such a reading may only confirm the state last seen.  The
