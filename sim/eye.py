@@ -914,14 +914,60 @@ def passage_direction(graph: SkeletonGraph, passage: Passage2D, reach: float) ->
 
 
 MAX_FLAT = 2  # flat crossings read both ways at once by the candidate reader (4 readings at most)
+# Rope widths from a crossing's centre, along each strand's line through it, where the lower
+# strand has come out from under the upper one (half a width at a right angle) and the upper
+# still lies on it: the heights there tell the two apart where the branches' heights do not.
+THROUGH_NEAR = 0.7
+THROUGH_FAR = 1.3
+THROUGH_SAMPLES = 8  # points on each side; a side needs 3 of them on rope
+
+
+def through_heights(view: View, graph: SkeletonGraph, passage: Passage2D) -> tuple[float, float] | None:
+    """The rope top on either side of the passage's crossing, along the straight line through
+    its centre in the passage's direction (median over the rope pixels from ``THROUGH_NEAR`` to
+    ``THROUGH_FAR`` widths out); None where a side leaves the rope (the strand bends away)."""
+    direction = passage_direction(graph, passage, 1.5 * view.width)
+    x, y = direction / max(float(np.linalg.norm(direction)), 1e-9)
+    step = np.array([-y, x])  # (row, column) of the unit (x right, y up)
+    centre = graph.junctions[passage.junction].centre
+    out = np.linspace(THROUGH_NEAR, THROUGH_FAR, THROUGH_SAMPLES) * view.width
+    sides = []
+    for sign in (1.0, -1.0):
+        pixels = np.round(centre + sign * out[:, None] * step).astype(int)
+        inside = np.all((pixels >= 0) & (pixels < view.depth.shape), axis=1)
+        pixels = pixels[inside]
+        pixels = pixels[view.rope[pixels[:, 0], pixels[:, 1]]]
+        if len(pixels) < 3:
+            return None
+        sides.append(float(np.median(view.height(pixels))))
+    return sides[0], sides[1]
+
+
+def upper_through(view: View, graph: SkeletonGraph, a: Passage2D, b: Passage2D) -> Passage2D | None:
+    """Which of a crossing's two passages is the upper one, told where the branches' heights
+    are flat: rope lies on rope at the centre, and on both sides of it the upper strand's line
+    stays ``MIN_HEIGHT_GAP`` higher than the lower's on either side (the lower has come out
+    from under it; the upper still lies over it).  None if not both, or a line leaves the rope."""
+    centre = graph.junctions[a.junction].centre
+    if view.top_near(centre, view.width) < CROSSING_TOP * lying_top(graph, view):
+        return None
+    ha, hb = through_heights(view, graph, a), through_heights(view, graph, b)
+    if ha is None or hb is None:
+        return None
+    if min(ha) - max(hb) >= MIN_HEIGHT_GAP:
+        return a
+    if min(hb) - max(ha) >= MIN_HEIGHT_GAP:
+        return b
+    return None
 
 
 def read_states(
     view: View, graph: SkeletonGraph, passages: list[Passage2D], either: frozenset[int] = frozenset()
 ) -> list[tuple[State, tuple[SeenCrossing, ...]]]:
     """The crossing state the walk's ``passages`` read, the upper strand at each crossing the
-    higher one beside it.  A crossing whose two strands the depth image does not tell apart (a
-    strand pressed into the one under it, or a loop pulled tight) is refused (FLAT), unless its
+    higher one beside it, or where the branches are as high (each strand lifted by other rope
+    beside it) the one whose line through the centre stays higher (:func:`upper_through`).  A
+    crossing whose two strands the depth image does not tell apart either way is refused (FLAT), unless its
     junction is in ``either``: then it is read both ways, one reading each (the candidate
     reader's stories, which the expected states decide; at most ``MAX_FLAT`` such crossings)."""
     passages = [p for p in passages if p.crossing]
@@ -934,6 +980,10 @@ def read_states(
         hi, hk = strand_height(view, graph, passages[i]), strand_height(view, graph, passages[k])
         if abs(hi - hk) >= MIN_HEIGHT_GAP:
             orders[junction] = [(i, k) if hi > hk else (k, i)]
+            continue
+        upper = None if graph.junctions[junction].twin else upper_through(view, graph, passages[i], passages[k])
+        if upper is not None:
+            orders[junction] = [(i, k) if upper is passages[i] else (k, i)]
             continue
         where = view.table_xy(graph.junctions[junction].centre)
         gap = f"depth difference {abs(hi - hk) * 1000:.1f} mm below {MIN_HEIGHT_GAP * 1000:.1f} mm"

@@ -182,15 +182,16 @@ def test_a_tip_whose_stub_shows_beyond_the_strand_is_not_read_as_touching_it() -
     # The last kink of an overhand ravel, 1u- 1l-: the right end has gone under the strand
     # and 1.5 cm of it shows on the far side, too short for the skeleton, which sees a T. The
     # story "the end touches the strand" would make it the straight rope, which the runner
-    # expects one move on: rope beyond the strand refutes it, and as the depth at the
-    # crossing cannot be read either, the eye stays unsure rather than report the goal.
+    # expects one move on: rope beyond the strand refutes it. The crossing's branches lie at one
+    # height, but along the strand's line through it rope lies on rope on both sides, along
+    # the end's it does not: the end has gone under, the state is unchanged.
     rgb, depth, camera, truth, previous = frame("overhand-s1-0071.npz")
     assert eye.perceive(rgb, depth, camera).unsure.kind == eye.THREE_BRANCH
     seen = eye.rope_graph(rgb, depth, camera)
     (tee,) = tees(seen.graph)
     assert any(eye.tip_beyond(seen.view, seen.graph, tee, stem) for stem in stems(seen.graph, tee, seen.view))
     assert parse_state("E_l-E_r").relabelled() not in readings(rgb, depth, camera).states
-    assert read_with_candidates(rgb, depth, camera, expected(previous)).state is None
+    assert read_with_candidates(rgb, depth, camera, expected(previous)).state.relabelled() == truth.relabelled()
 
 
 def test_a_free_end_beside_the_clamp_is_told_from_the_clamped_end_by_which_runs_into_it() -> None:
@@ -268,6 +269,18 @@ def test_strands_side_by_side_are_read_by_the_sides_they_leave_on_and_the_groove
     assert readings(rgb, depth, camera).states == {truth.relabelled()}
     seen = read_with_candidates(rgb, depth, camera, expected(previous))
     assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
+
+
+def test_a_crossing_of_two_lifted_strands_is_read_along_their_lines_through_it(monkeypatch) -> None:
+    # A figure-eight trial (seed 83, camera noise): in the knot's core each strand of a crossing
+    # lies on other rope just beside it, so its branches stand as high as each other. Along each
+    # strand's line through the centre, the upper one still lies on the lower on both sides,
+    # the lower has come out from under it: that tells them apart, as the simulator has them.
+    rgb, depth, camera, truth, _ = frame("figure-eight-s83-0023.npz")
+    read = eye.perceive(rgb, depth, camera)
+    assert read.state is not None and read.state.relabelled() == truth.relabelled()
+    monkeypatch.setattr(eye, "upper_through", lambda *_: None)  # the branches' heights alone
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.FLAT
 
 
 def test_a_kink_pulled_flat_is_read_as_the_state_it_was_last_seen_in() -> None:
