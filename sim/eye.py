@@ -962,14 +962,19 @@ def upper_through(view: View, graph: SkeletonGraph, a: Passage2D, b: Passage2D) 
 
 
 def read_states(
-    view: View, graph: SkeletonGraph, passages: list[Passage2D], either: frozenset[int] = frozenset()
+    view: View,
+    graph: SkeletonGraph,
+    passages: list[Passage2D],
+    either: frozenset[int] = frozenset(),
+    through: bool = False,
 ) -> list[tuple[State, tuple[SeenCrossing, ...]]]:
     """The crossing state the walk's ``passages`` read, the upper strand at each crossing the
-    higher one beside it, or where the branches are as high (each strand lifted by other rope
-    beside it) the one whose line through the centre stays higher (:func:`upper_through`).  A
-    crossing whose two strands the depth image does not tell apart either way is refused (FLAT), unless its
-    junction is in ``either``: then it is read both ways, one reading each (the candidate
-    reader's stories, which the expected states decide; at most ``MAX_FLAT`` such crossings)."""
+    higher one beside it.  A crossing whose two strands the depth image does not tell apart (a
+    strand pressed into the one under it, or each strand lifted by other rope beside it) is
+    refused (FLAT), unless (the candidate reader's stories, which the expected states decide)
+    ``through`` is set and the strands' lines through its centre tell (:func:`upper_through`),
+    or its junction is in ``either``: then it is read both ways, one reading each (at most
+    ``MAX_FLAT`` such crossings)."""
     passages = [p for p in passages if p.crossing]
     visits: dict[int, list[int]] = {}
     for i, p in enumerate(passages):
@@ -981,16 +986,17 @@ def read_states(
         if abs(hi - hk) >= MIN_HEIGHT_GAP:
             orders[junction] = [(i, k) if hi > hk else (k, i)]
             continue
-        upper = None if graph.junctions[junction].twin else upper_through(view, graph, passages[i], passages[k])
-        if upper is not None:
-            orders[junction] = [(i, k) if upper is passages[i] else (k, i)]
-            continue
         where = view.table_xy(graph.junctions[junction].centre)
         gap = f"depth difference {abs(hi - hk) * 1000:.1f} mm below {MIN_HEIGHT_GAP * 1000:.1f} mm"
         flat = flat or Ambiguous(FLAT, f"crossing {near(where)}: {gap}", where)
-        if junction not in either:
+        twin = graph.junctions[junction].twin
+        upper = upper_through(view, graph, passages[i], passages[k]) if through and not twin else None
+        if upper is not None:
+            orders[junction] = [(i, k) if upper is passages[i] else (k, i)]
+        elif junction in either:
+            orders[junction] = [(i, k), (k, i)]
+        else:
             raise flat
-        orders[junction] = [(i, k), (k, i)]
     told = frozenset(j for j, options in orders.items() if len(options) > 1)
     if flat is not None and len(told) > MAX_FLAT:
         raise flat
@@ -1322,11 +1328,12 @@ def _walks(
     start: int,
     choices: dict[int, list[dict]],
     touches: frozenset[int],
-    either: frozenset[int] = frozenset(),
+    either: frozenset[int] | None = None,
 ) -> tuple[list, list[Ambiguous]]:
     """Every combination of the junctions' pairings walked from E_l: the walks that cover the
-    rope and can be read, with their readings (a flat crossing at a junction in ``either`` read
-    both ways, :func:`read_states`), and why the others cannot."""
+    rope and can be read, with their readings, and why the others cannot.  With ``either`` (the
+    candidate reader), a flat crossing is read along its strands' lines, or at a junction in
+    ``either`` both ways (:func:`read_states`)."""
     open_ = [j for j, options in choices.items() if len(options) > 1]
     if len(open_) > MAX_OPEN_TOUCHES:
         where = view.table_xy(graph.junctions[open_[0]].centre)
@@ -1338,7 +1345,8 @@ def _walks(
         pairing = {**fixed, **dict(zip(open_, combination))}
         try:
             passages = trace(graph, start, pairing, touches)
-            walks += [(passages, reading) for reading in read_states(view, graph, passages, either)]
+            readings = read_states(view, graph, passages, either or frozenset(), either is not None)
+            walks += [(passages, reading) for reading in readings]
         except Ambiguous as error:
             errors.append(error)
     return walks, errors
