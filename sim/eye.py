@@ -917,20 +917,24 @@ MAX_FLAT = 2  # flat crossings read both ways at once by the candidate reader (4
 # Rope widths from a crossing's centre, along each strand's line through it, where the lower
 # strand has come out from under the upper one (half a width at a right angle) and the upper
 # still lies on it: the heights there tell the two apart where the branches' heights do not.
-THROUGH_NEAR = 0.7
-THROUGH_FAR = 1.3
-THROUGH_SAMPLES = 8  # points on each side; a side needs 3 of them on rope
+LINE_NEAR = 0.7
+LINE_FAR = 1.3
+LINE_SAMPLES = 8  # points on each side; a side needs 3 of them on rope
+# Rope widths: a strand's line is its direction this far out on its own branches; a shorter
+# branch between two junctions makes them a cluster of crossings, where which branch continues
+# which is as uncertain as which lies on top (fig1's default ravel, session 35).
+LINE_BRANCH = 1.5
 
 
-def through_heights(view: View, graph: SkeletonGraph, passage: Passage2D) -> tuple[float, float] | None:
+def line_heights(view: View, graph: SkeletonGraph, passage: Passage2D) -> tuple[float, float] | None:
     """The rope top on either side of the passage's crossing, along the straight line through
-    its centre in the passage's direction (median over the rope pixels from ``THROUGH_NEAR`` to
-    ``THROUGH_FAR`` widths out); None where a side leaves the rope (the strand bends away)."""
+    its centre in the passage's direction (median over the rope pixels from ``LINE_NEAR`` to
+    ``LINE_FAR`` widths out); None where a side leaves the rope (the strand bends away)."""
     direction = passage_direction(graph, passage, 1.5 * view.width)
     x, y = direction / max(float(np.linalg.norm(direction)), 1e-9)
     step = np.array([-y, x])  # (row, column) of the unit (x right, y up)
     centre = graph.junctions[passage.junction].centre
-    out = np.linspace(THROUGH_NEAR, THROUGH_FAR, THROUGH_SAMPLES) * view.width
+    out = np.linspace(LINE_NEAR, LINE_FAR, LINE_SAMPLES) * view.width
     sides = []
     for sign in (1.0, -1.0):
         pixels = np.round(centre + sign * out[:, None] * step).astype(int)
@@ -943,15 +947,19 @@ def through_heights(view: View, graph: SkeletonGraph, passage: Passage2D) -> tup
     return sides[0], sides[1]
 
 
-def upper_through(view: View, graph: SkeletonGraph, a: Passage2D, b: Passage2D) -> Passage2D | None:
+def upper_by_lines(view: View, graph: SkeletonGraph, a: Passage2D, b: Passage2D) -> Passage2D | None:
     """Which of a crossing's two passages is the upper one, told where the branches' heights
     are flat: rope lies on rope at the centre, and on both sides of it the upper strand's line
     stays ``MIN_HEIGHT_GAP`` higher than the lower's on either side (the lower has come out
-    from under it; the upper still lies over it).  None if not both, or a line leaves the rope."""
+    from under it; the upper still lies over it).  None if not both, if a line leaves the rope,
+    or if a branch to another junction is shorter than ``LINE_BRANCH`` rope widths."""
     centre = graph.junctions[a.junction].centre
     if view.top_near(centre, view.width) < CROSSING_TOP * lying_top(graph, view):
         return None
-    ha, hb = through_heights(view, graph, a), through_heights(view, graph, b)
+    strands = [graph.strands[k] for k, _ in graph.ports(a.junction)]
+    if any(None not in strand.ends and len(strand.path) < LINE_BRANCH * view.width for strand in strands):
+        return None
+    ha, hb = line_heights(view, graph, a), line_heights(view, graph, b)
     if ha is None or hb is None:
         return None
     if min(ha) - max(hb) >= MIN_HEIGHT_GAP:
@@ -962,19 +970,14 @@ def upper_through(view: View, graph: SkeletonGraph, a: Passage2D, b: Passage2D) 
 
 
 def read_states(
-    view: View,
-    graph: SkeletonGraph,
-    passages: list[Passage2D],
-    either: frozenset[int] = frozenset(),
-    through: bool = False,
+    view: View, graph: SkeletonGraph, passages: list[Passage2D], either: frozenset[int] = frozenset()
 ) -> list[tuple[State, tuple[SeenCrossing, ...]]]:
     """The crossing state the walk's ``passages`` read, the upper strand at each crossing the
-    higher one beside it.  A crossing whose two strands the depth image does not tell apart (a
-    strand pressed into the one under it, or each strand lifted by other rope beside it) is
-    refused (FLAT), unless (the candidate reader's stories, which the expected states decide)
-    ``through`` is set and the strands' lines through its centre tell (:func:`upper_through`),
-    or its junction is in ``either``: then it is read both ways, one reading each (at most
-    ``MAX_FLAT`` such crossings)."""
+    higher one beside it, or where the branches are as high (each strand lifted by other rope
+    beside it) the one whose line through the centre stays higher (:func:`upper_by_lines`).  A
+    crossing whose two strands the depth image does not tell apart either way is refused (FLAT), unless its
+    junction is in ``either``: then it is read both ways, one reading each (the candidate
+    reader's stories, which the expected states decide; at most ``MAX_FLAT`` such crossings)."""
     passages = [p for p in passages if p.crossing]
     visits: dict[int, list[int]] = {}
     for i, p in enumerate(passages):
@@ -986,17 +989,16 @@ def read_states(
         if abs(hi - hk) >= MIN_HEIGHT_GAP:
             orders[junction] = [(i, k) if hi > hk else (k, i)]
             continue
+        upper = None if graph.junctions[junction].twin else upper_by_lines(view, graph, passages[i], passages[k])
+        if upper is not None:
+            orders[junction] = [(i, k) if upper is passages[i] else (k, i)]
+            continue
         where = view.table_xy(graph.junctions[junction].centre)
         gap = f"depth difference {abs(hi - hk) * 1000:.1f} mm below {MIN_HEIGHT_GAP * 1000:.1f} mm"
         flat = flat or Ambiguous(FLAT, f"crossing {near(where)}: {gap}", where)
-        twin = graph.junctions[junction].twin
-        upper = upper_through(view, graph, passages[i], passages[k]) if through and not twin else None
-        if upper is not None:
-            orders[junction] = [(i, k) if upper is passages[i] else (k, i)]
-        elif junction in either:
-            orders[junction] = [(i, k), (k, i)]
-        else:
+        if junction not in either:
             raise flat
+        orders[junction] = [(i, k), (k, i)]
     told = frozenset(j for j, options in orders.items() if len(options) > 1)
     if flat is not None and len(told) > MAX_FLAT:
         raise flat
@@ -1328,12 +1330,11 @@ def _walks(
     start: int,
     choices: dict[int, list[dict]],
     touches: frozenset[int],
-    either: frozenset[int] | None = None,
+    either: frozenset[int] = frozenset(),
 ) -> tuple[list, list[Ambiguous]]:
     """Every combination of the junctions' pairings walked from E_l: the walks that cover the
-    rope and can be read, with their readings, and why the others cannot.  With ``either`` (the
-    candidate reader), a flat crossing is read along its strands' lines, or at a junction in
-    ``either`` both ways (:func:`read_states`)."""
+    rope and can be read, with their readings (a flat crossing at a junction in ``either`` read
+    both ways, :func:`read_states`), and why the others cannot."""
     open_ = [j for j, options in choices.items() if len(options) > 1]
     if len(open_) > MAX_OPEN_TOUCHES:
         where = view.table_xy(graph.junctions[open_[0]].centre)
@@ -1345,8 +1346,7 @@ def _walks(
         pairing = {**fixed, **dict(zip(open_, combination))}
         try:
             passages = trace(graph, start, pairing, touches)
-            readings = read_states(view, graph, passages, either or frozenset(), either is not None)
-            walks += [(passages, reading) for reading in readings]
+            walks += [(passages, reading) for reading in read_states(view, graph, passages, either)]
         except Ambiguous as error:
             errors.append(error)
     return walks, errors

@@ -273,17 +273,14 @@ def test_strands_side_by_side_are_read_by_the_sides_they_leave_on_and_the_groove
 
 def test_a_crossing_of_two_lifted_strands_is_read_along_their_lines_through_it(monkeypatch) -> None:
     # A figure-eight trial (seed 83, camera noise): in the knot's core each strand of a crossing
-    # lies on other rope just beside it, so its branches stand as high as each other and the
-    # plain eye refuses it. Along each strand's line through the centre, the upper one still lies
-    # on the lower on both sides, the lower has come out from under it: the candidate reader
-    # reads it so, as the simulator has it, not as a flat crossing (which could only confirm
-    # the state last seen, here not given).
-    rgb, depth, camera, truth, previous = frame("figure-eight-s83-0023.npz")
+    # lies on other rope just beside it, so its branches stand as high as each other. Along each
+    # strand's line through the centre, the upper one still lies on the lower on both sides,
+    # the lower has come out from under it: that tells them apart, as the simulator has them.
+    rgb, depth, camera, truth, _ = frame("figure-eight-s83-0018.npz")
+    read = eye.perceive(rgb, depth, camera)
+    assert read.state is not None and read.state.relabelled() == truth.relabelled()
+    monkeypatch.setattr(eye, "upper_by_lines", lambda *_: None)  # the branches' heights alone
     assert eye.perceive(rgb, depth, camera).unsure.kind == eye.FLAT
-    seen = read_with_candidates(rgb, depth, camera, expected(previous))
-    assert seen.state is not None and seen.state.relabelled() == truth.relabelled()
-    monkeypatch.setattr(eye, "upper_through", lambda *_: None)  # read both ways instead
-    assert read_with_candidates(rgb, depth, camera, expected(previous)).state is None
 
 
 def test_a_kink_pulled_flat_is_read_as_the_state_it_was_last_seen_in() -> None:
