@@ -5,6 +5,7 @@ saved with the simulator's true state, then every frame read again and scored.
         --seeds 0,1
     MUJOCO_GL=egl python benchmarks/eye_frames.py score /tmp/eye_frames
     MUJOCO_GL=egl python benchmarks/eye_frames.py keep /tmp/eye_frames --frames overhand-s0-0011.npz --to tests/data
+    MUJOCO_GL=egl python benchmarks/eye_frames.py gaps /tmp/eye_frames
 
 ``record`` runs ``knotasp.runners.demos.simulate("ravel", knot, fix_left=True, seed)`` on the
 trial rope, start and camera of each seed (``knotasp trials``), one run at a time, and saves its looks as
@@ -17,7 +18,8 @@ neighbours (:func:`knotasp.sim.hypotheses.neighbours`), and as the runner reads 
 state relabelled, unsure if it gives no state, and WRONG otherwise (must stay 0).  Where the
 candidate reader gives no state, ``score`` counts where the true state was: a candidate that no
 story reads, read along with another candidate, or not a candidate (a state the runner did not
-expect).
+expect).  ``gaps`` measures the simulator, not the eye: how far apart in height the two strands'
+centre lines are at every true crossing of the frames (how flat a crossing can be pressed).
 """
 
 from __future__ import annotations
@@ -144,9 +146,30 @@ def keep(directory: Path, names: list[str], target: Path) -> None:
         print(f"{target / name}: true {fields['true']}, previous {fields['previous']}")
 
 
+def gaps(directory: Path) -> None:
+    """The height gap (mm) between the upper and the lower strand's centre line at every true
+    crossing of the frames in ``directory``: its least value, percentiles and a count below 4 mm."""
+    from knotasp.random_states import self_intersections
+
+    found = []
+    for path in sorted(directory.glob("*.npz")):
+        with np.load(path) as frame:
+            vertices = frame["vertices"]
+        along = np.arange(len(vertices), dtype=float)
+        for s, t, _ in self_intersections(vertices[:, :2]):
+            found.append(abs(np.interp(s, along, vertices[:, 2]) - np.interp(t, along, vertices[:, 2])))
+    mm = 1000 * np.array(found)
+    if not len(mm):
+        print("no crossings")
+        return
+    low, p1, p5, median = np.percentile(mm, [0, 1, 5, 50])
+    print(f"{len(mm)} crossings: least {low:.2f} mm, 1% {p1:.2f}, 5% {p5:.2f}, median {median:.2f}; "
+          f"below 4 mm: {int((mm < 4).sum())}")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("mode", choices=("record", "score", "keep"))
+    parser.add_argument("mode", choices=("record", "score", "keep", "gaps"))
     parser.add_argument("directory", type=Path)
     parser.add_argument("--knots", default=KNOTS, help="comma-separated library knots to ravel")
     parser.add_argument("--seeds", default="0,1", help="comma-separated seeds (develop below 1000)")
@@ -158,6 +181,8 @@ def main() -> None:
         record(args.directory, args.knots.split(","), [int(s) for s in args.seeds.split(",")])
     elif args.mode == "keep":
         keep(args.directory, args.frames.split(","), args.to)
+    elif args.mode == "gaps":
+        gaps(args.directory)
     else:
         score(args.directory, args.show)
 

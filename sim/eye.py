@@ -947,17 +947,20 @@ def line_heights(view: View, graph: SkeletonGraph, passage: Passage2D) -> tuple[
     return sides[0], sides[1]
 
 
-def upper_by_lines(view: View, graph: SkeletonGraph, a: Passage2D, b: Passage2D) -> Passage2D | None:
+def upper_by_lines(
+    view: View, graph: SkeletonGraph, a: Passage2D, b: Passage2D, clusters: bool = False
+) -> Passage2D | None:
     """Which of a crossing's two passages is the upper one, told where the branches' heights
     are flat: rope lies on rope at the centre, and on both sides of it the upper strand's line
     stays ``MIN_HEIGHT_GAP`` higher than the lower's on either side (the lower has come out
     from under it; the upper still lies over it).  None if not both, if a line leaves the rope,
-    or if a branch to another junction is shorter than ``LINE_BRANCH`` rope widths."""
+    or (unless ``clusters``) if a branch to another junction is shorter than ``LINE_BRANCH`` rope
+    widths."""
     centre = graph.junctions[a.junction].centre
     if view.top_near(centre, view.width) < CROSSING_TOP * lying_top(graph, view):
         return None
     strands = [graph.strands[k] for k, _ in graph.ports(a.junction)]
-    if any(None not in strand.ends and len(strand.path) < LINE_BRANCH * view.width for strand in strands):
+    if not clusters and any(None not in st.ends and len(st.path) < LINE_BRANCH * view.width for st in strands):
         return None
     ha, hb = line_heights(view, graph, a), line_heights(view, graph, b)
     if ha is None or hb is None:
@@ -970,14 +973,19 @@ def upper_by_lines(view: View, graph: SkeletonGraph, a: Passage2D, b: Passage2D)
 
 
 def read_states(
-    view: View, graph: SkeletonGraph, passages: list[Passage2D], either: frozenset[int] = frozenset()
+    view: View,
+    graph: SkeletonGraph,
+    passages: list[Passage2D],
+    either: frozenset[int] = frozenset(),
+    stories: bool = False,
 ) -> list[tuple[State, tuple[SeenCrossing, ...]]]:
     """The crossing state the walk's ``passages`` read, the upper strand at each crossing the
     higher one beside it, or where the branches are as high (each strand lifted by other rope
-    beside it) the one whose line through the centre stays higher (:func:`upper_by_lines`).  A
-    crossing whose two strands the depth image does not tell apart either way is refused (FLAT), unless its
-    junction is in ``either``: then it is read both ways, one reading each (the candidate
-    reader's stories, which the expected states decide; at most ``MAX_FLAT`` such crossings)."""
+    beside it) the one whose line through the centre stays higher (:func:`upper_by_lines`; with
+    ``stories``, the candidate reader's, which the expected states decide, at clusters of
+    crossings too).  A crossing whose two strands the depth image does not tell apart either way
+    is refused (FLAT), unless its junction is in ``either``: then it is read both ways, one
+    reading each (at most ``MAX_FLAT`` such crossings)."""
     passages = [p for p in passages if p.crossing]
     visits: dict[int, list[int]] = {}
     for i, p in enumerate(passages):
@@ -989,7 +997,8 @@ def read_states(
         if abs(hi - hk) >= MIN_HEIGHT_GAP:
             orders[junction] = [(i, k) if hi > hk else (k, i)]
             continue
-        upper = None if graph.junctions[junction].twin else upper_by_lines(view, graph, passages[i], passages[k])
+        twin = graph.junctions[junction].twin
+        upper = None if twin else upper_by_lines(view, graph, passages[i], passages[k], stories)
         if upper is not None:
             orders[junction] = [(i, k) if upper is passages[i] else (k, i)]
             continue
@@ -1330,11 +1339,12 @@ def _walks(
     start: int,
     choices: dict[int, list[dict]],
     touches: frozenset[int],
-    either: frozenset[int] = frozenset(),
+    either: frozenset[int] | None = None,
 ) -> tuple[list, list[Ambiguous]]:
     """Every combination of the junctions' pairings walked from E_l: the walks that cover the
-    rope and can be read, with their readings (a flat crossing at a junction in ``either`` read
-    both ways, :func:`read_states`), and why the others cannot."""
+    rope and can be read, with their readings, and why the others cannot.  With ``either``, the
+    candidate reader's walk: a flat crossing at a junction in it is read both ways
+    (:func:`read_states`, with its ``stories``)."""
     open_ = [j for j, options in choices.items() if len(options) > 1]
     if len(open_) > MAX_OPEN_TOUCHES:
         where = view.table_xy(graph.junctions[open_[0]].centre)
@@ -1346,7 +1356,8 @@ def _walks(
         pairing = {**fixed, **dict(zip(open_, combination))}
         try:
             passages = trace(graph, start, pairing, touches)
-            walks += [(passages, reading) for reading in read_states(view, graph, passages, either)]
+            readings = read_states(view, graph, passages, either or frozenset(), either is not None)
+            walks += [(passages, reading) for reading in readings]
         except Ambiguous as error:
             errors.append(error)
     return walks, errors
