@@ -192,18 +192,18 @@ def skeleton_graph(skeleton: np.ndarray, merge: float) -> SkeletonGraph:
 def _strand_ends(labels: np.ndarray, path: np.ndarray) -> tuple[int | None, int | None]:
     """The junctions next to the first and the last pixel of ``path`` (None: a rope end).
 
-    A path of a pixel or two between two junctions touches both at each extremity;
-    then the two ends get the two different junctions."""
+    A path of a pixel or two between two junctions may touch both at one extremity or at
+    both; its two ends then get the two different junctions (read as one junction at both
+    ends, the bridge of a shallow crossing was dropped as a pinhole loop and the crossing lost)."""
 
-    def near(pixel: np.ndarray) -> list[int]:
+    def near(pixel: np.ndarray) -> list[int | None]:
         r, c = pixel
         window = labels[max(r - 1, 0) : r + 2, max(c - 1, 0) : c + 2]
-        return sorted(int(v) - 1 for v in np.unique(window) if v > 0)
+        return sorted(int(v) - 1 for v in np.unique(window) if v > 0) or [None]
 
     first, last = near(path[0]), near(path[-1])
-    start = first[0] if first else None
-    rest = [j for j in last if j != start] or last
-    return start, (rest[0] if rest else None)
+    apart = [(a, b) for a in first for b in last if a != b or a is None]
+    return apart[0] if apart else (first[0], last[0])
 
 
 def _order_path(pixels: np.ndarray) -> np.ndarray | None:
@@ -417,11 +417,20 @@ def _bridge(strands: list[Strand], junctions: list[Junction], bridge: float) -> 
     return False
 
 
+def _round_a_hole(a: Strand, b: Strand, spur: float) -> bool:
+    """Whether strands ``a`` and ``b`` join the same two junctions, both shorter than ``spur``
+    px and within two pixels of each other: the skeleton's two ways round a pinhole (two
+    strands lying side by side are a rope width apart)."""
+    if set(a.ends) != set(b.ends) or len(a.path) >= spur or len(b.path) >= spur:
+        return False
+    gaps = np.abs(a.path[:, None, :] - b.path[None, :, :]).max(axis=2)
+    return bool(gaps.min() <= 2)
+
+
 def prune(graph: SkeletonGraph, spur: float, bridge: float) -> SkeletonGraph:
-    """Drop skeleton spurs (short strands from a junction to nowhere) and tiny loops (a
-    junction back to itself), dissolve the
-    junctions left with two branches and turn those left with one into rope ends,
-    until nothing changes."""
+    """Drop skeleton spurs (short strands from a junction to nowhere) and tiny loops (pinholes),
+    dissolve the junctions left with two branches and turn those left with one into rope
+    ends, until nothing changes."""
     strands, junctions = list(graph.strands), list(graph.junctions)
     changed = True
     while changed:
@@ -429,7 +438,11 @@ def prune(graph: SkeletonGraph, spur: float, bridge: float) -> SkeletonGraph:
         for k, s in enumerate(strands):
             loose = [side for side in (0, 1) if s.ends[side] is None]
             spurious = len(loose) == 1 and s.ends[1 - loose[0]] is not None
-            tiny_loop = s.ends[0] is not None and s.ends[0] == s.ends[1]  # a pinhole in a blob
+            # A pinhole in a blob: a junction back to itself, or one of two short strands
+            # round a hole between the same two junctions.
+            tiny_loop = s.ends[0] is not None and (
+                s.ends[0] == s.ends[1] or any(i != k and _round_a_hole(s, o, spur) for i, o in enumerate(strands))
+            )
             if (spurious or tiny_loop) and len(s.path) < spur:
                 del strands[k]
                 changed = True

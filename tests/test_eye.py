@@ -75,24 +75,27 @@ def test_the_runner_observes_such_a_view_with_the_line_to_grasp_on(name: str) ->
     assert len(seen.passage_arcs) == len(seen.state) and seen.length > 0.5  # a line to grasp on
 
 
-def test_a_walk_that_leaves_rope_out_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A figure-eight ravel left a small curl and three crossings so close together that the
-    plain eye walked straight through them (two crossings read, five true). Two of them are one
-    junction where rope lies on rope at two places, one of them too big for one crossing, which
-    the eye refuses (``split_two_in_one``); without that check, the walk covers 4.5 cm less than
-    the rope: more than a curl of it, so the runner's eye is unsure all the same."""
-    from knotasp.runners.observe import UNSEEN_ROPE, observe
-
-    name = "figure-eight-s0-0026.npz"
-    rgb, depth, camera, truth, previous = frame(name)
+def test_two_crossings_in_one_junction_are_refused() -> None:
+    """A granny ravel (seed 1) pulled two crossings into one skeleton junction, where rope lies on
+    rope at two places, one of them too big for one crossing: the eye refuses the junction
+    (``split_two_in_one``) rather than read one crossing there, and so does the runner's reader."""
+    rgb, depth, camera, truth, previous = frame("granny-s1-0043.npz")
     assert eye.perceive(rgb, depth, camera).unsure.kind == eye.TWO_IN_ONE
-    monkeypatch.setattr(eye, "lifted_places", lambda *_: [])
-    plain = eye.perceive(rgb, depth, camera)
-    assert plain.state is not None and plain.state.size < truth.size  # what the rule is for
-    length = rope_length(name)
-    assert length - observe(rgb, depth, camera).length > UNSEEN_ROPE
-    seen = observe(rgb, depth, camera, expected(previous), length)
-    assert seen.state is None and "left rope out" in seen.ambiguous[-1]
+    seen = read_with_candidates(rgb, depth, camera, expected(previous), previous)
+    assert seen.state is None or seen.state.relabelled() == truth.relabelled()
+
+
+def test_a_curl_beside_close_crossings_is_not_walked_through() -> None:
+    """A figure-eight ravel left a small curl and three crossings so close together that the
+    plain eye once walked straight through them (two crossings read, five true): a bridge of two
+    pixels between two of their branch points was taken for a pinhole, as at the shallow crossing
+    of ``test_a_bridge_of_two_pixels_joins_the_two_branch_points_of_a_shallow_crossing``. Kept,
+    it leaves a rope end against the curl's junction, three branches, and the eye is unsure; the
+    runner's reader does not read the two-crossing state either."""
+    rgb, depth, camera, truth, previous = frame("figure-eight-s0-0026.npz")
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.THREE_BRANCH
+    seen = read_with_candidates(rgb, depth, camera, expected(previous), previous)
+    assert seen.state is None or seen.state.relabelled() == truth.relabelled()
 
 
 def test_an_inferred_reading_that_leaves_a_strand_out_is_refused() -> None:
@@ -283,6 +286,27 @@ def test_a_crossing_of_two_lifted_strands_is_read_along_their_lines_through_it(m
     assert eye.perceive(rgb, depth, camera).unsure.kind == eye.FLAT
 
 
+def test_a_bridge_of_two_pixels_joins_the_two_branch_points_of_a_shallow_crossing() -> None:
+    # The last kink of an overhand-right trial (seed 104) lies by the clamp, its strands meeting at
+    # a shallow angle: the skeleton has two branch points a centimetre apart, joined by a bridge
+    # of two pixels that touches both at one extremity and one at the other. Taken as a loop of
+    # one junction back to itself, the bridge was pruned as a pinhole, the crossing dissolved,
+    # and the kink read as the straight rope.
+    rgb, depth, camera, truth, _ = frame("overhand-right-s104-0033.npz")
+    read = eye.perceive(rgb, depth, camera)
+    assert read.state is not None and read.state.relabelled() == truth.relabelled()
+
+
+def test_a_short_strand_touching_two_junctions_gets_both() -> None:
+    labels = np.zeros((5, 8), dtype=np.int32)
+    labels[:, :3], labels[:, 5:] = 1, 2  # junctions 0 and 1, two pixels apart
+    assert eye._strand_ends(labels, np.array([[2, 3], [2, 4]])) == (0, 1)
+    labels[:, 5:] = 0
+    labels[3:, 4:] = 2  # the first pixel touches both, the last only junction 0
+    assert sorted(eye._strand_ends(labels, np.array([[2, 3], [1, 3]]))) == [0, 1]
+    assert eye._strand_ends(labels, np.array([[0, 7]])) == (None, None)
+
+
 def test_a_kink_pulled_flat_is_read_as_the_state_it_was_last_seen_in() -> None:
     # The last kink of a figure-eight ravel (1u+ 1l+) pulled tight: beside the crossing its two
     # strands lie 0.1 mm apart in depth, so the plain eye cannot say which is on top. Read either
@@ -340,9 +364,11 @@ def test_a_loop_pressed_against_a_strand_along_a_long_junction_is_not_guessed() 
     # pressed against the clamped end's strand, a junction five rope widths long with two branches
     # at each end. The straighter pairing of a kiss joined branches from its two ends and read
     # the kink before the overhand, wrong; a loop pressed against a strand pairs them the other
-    # way, and nothing in the view tells the two apart.
+    # way, and nothing in the view tells the two apart. (Since the skeleton keeps a bridge of two
+    # pixels between two branch points there, the plain eye is unsure of a rope end against the
+    # junction before it pairs the long junction's branches.)
     rgb, depth, camera, truth, previous = frame("square-default-0031.npz")
-    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.TOUCHING
+    assert eye.perceive(rgb, depth, camera).unsure.kind in (eye.TOUCHING, eye.THREE_BRANCH)
     assert read_with_candidates(rgb, depth, camera, expected(previous), previous).state is None
 
 
