@@ -817,6 +817,7 @@ OFF_STRANDS = 0.9
 STUB_SIDE = 1.2
 
 CLAMP_LEAD = 2.0  # rope widths over which a rope end is followed on into the clamp, and its direction taken
+CLAMP_STUB = 4.0  # rope widths: a loose end this short at a junction by the clamp leaves the clamped end unknown
 
 
 def tip_beyond(view: View, graph: SkeletonGraph, junction: int, stem: tuple[int, int]) -> bool:
@@ -849,21 +850,24 @@ def loose_ends(graph: SkeletonGraph) -> int:
 
 
 def free_touching_ends(
-    graph: SkeletonGraph, view: View, wanted: int, where: Callable[[np.ndarray], bool] | None = None
+    graph: SkeletonGraph,
+    view: View,
+    wanted: int,
+    where: Callable[[int], bool] | None = None,
 ) -> SkeletonGraph | None:
     """Free up to ``wanted`` rope ends that touch another strand (None if there is none).
 
     A tip lying against a strand skeletonises as a T: a junction of three branches, and one
-    loose end fewer than the rope's two.  The three-branch junctions (whose centre passes
+    loose end fewer than the rope's two.  The three-branch junctions (whose index passes
     ``where``) whose other two branches run straightest through them are taken as a strand
     with the tip against it: the third branch (the stem of the T) gets a loose end there, and
     ``prune`` rejoins the two.  Only where the depth image shows one rope's height at the
     junction: a tip that has slid a few millimetres under (or onto) the strand lifts it there,
     and that is a crossing."""
     candidates = []
-    for j, junction in enumerate(graph.junctions):
+    for j in range(len(graph.junctions)):
         ports = graph.ports(j)
-        if len(ports) != 3 or (where is not None and not where(junction.centre)):
+        if len(ports) != 3 or (where is not None and not where(j)):
             continue
         dirs = {p: port_direction(graph, p, 1.5 * view.width) for p in ports}
         for stem in ports:
@@ -1152,6 +1156,19 @@ def clamp_gaps(graph: SkeletonGraph, ports: list[tuple[int, int]], clamp: np.nda
     return [float(np.hypot(*(marker - graph.leaving(port)[0]).T).min()) for port in ports]
 
 
+def stub_at(graph: SkeletonGraph, junction: int, width: float) -> bool:
+    """Whether a branch of ``junction`` is a loose end within CLAMP_STUB rope widths of it.
+
+    At the clamp such a stub may be the free end's tip laid alongside the clamped end (a Y
+    whose straightest pair is the clamped strand and the tip, which read the rope from E_r in
+    a ``figure-eight`` trial, seed 83) or E_l itself beside a strand: the view does not say
+    which branch continues which, so no end is freed there."""
+    return any(
+        None in graph.strands[k].ends and len(graph.strands[k].path) < CLAMP_STUB * width
+        for k, _ in graph.ports(junction)
+    )
+
+
 def leads_into_clamp(graph: SkeletonGraph, port: tuple[int, int], clamp: np.ndarray, width: float) -> bool:
     """Whether the rope end at loose ``port``, carried straight on past its tip for up to
     CLAMP_LEAD rope widths, meets the clamp mask; its direction is taken over its last
@@ -1226,7 +1243,8 @@ def rope_graph(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> RopeGraph:
     if loose_ends(graph) < 2:
         # E_l is where the clamp is: a strand lying against the clamped end hides that end.
         marker = np.argwhere(clamp)
-        at_clamp = free_touching_ends(graph, view, 1, lambda centre: np.hypot(*(marker - centre).T).min() < 2.0 * width)
+        by_clamp = [np.hypot(*(marker - junction.centre).T).min() < 2.0 * width for junction in graph.junctions]
+        at_clamp = free_touching_ends(graph, view, 1, lambda j: by_clamp[j] and not stub_at(graph, j, width))
         graph = at_clamp if at_clamp is not None else graph
     return RopeGraph(view, join_bands(view, graph), clamp)
 

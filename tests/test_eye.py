@@ -141,16 +141,18 @@ def test_an_end_laid_along_a_strand_past_its_crossing_is_not_misread() -> None:
     assert read is None or read.relabelled() == truth.relabelled()
 
 
-@pytest.mark.xfail(strict=True, reason="the clamped end is told by the gaps to the marker, not by the clamp's axis")
 def test_an_end_lying_across_the_clamped_end_does_not_start_the_walk() -> None:
-    """Figure-eight trial seed 83 (session 34): the right end's tip lies across the clamped end.
-    The skeleton runs on from the clamped strand into the tip, and the strand cut short there
-    ends 0.7 rope widths from the clamp's marker, pointing into it: the walk starts at the wrong
-    end and reads the state backwards. The clamped end's own tip lies 0.35 rope widths from the
-    marker (median of 707 frames) but up to 1.8, so the gaps do not tell the two apart."""
-    rgb, depth, camera, truth, _ = frame("figure-eight-s83-0009.npz")
-    read = eye.perceive(rgb, depth, camera).state
-    assert read is None or read.relabelled() == truth.relabelled()
+    """Figure-eight trial seed 83 (session 34): the right end's tip lies across the clamped end,
+    just past the clamp. The skeleton makes a Y there, whose straightest pair is the clamped
+    strand and the tip; freed as a tip against a strand, the third branch (the tail) ended 0.7
+    rope widths from the clamp's marker, pointing into it, and the walk read the state from E_r.
+    The clamped end's own tip lies 0.35 rope widths from the marker (median of 707 frames) but up
+    to 1.8, so the gaps do not tell the two apart; with a loose stub at the clamp's junction the
+    view does not say which branch is clamped, and the eye is unsure."""
+    rgb, depth, camera, truth, previous = frame("figure-eight-s83-0009.npz")
+    assert eye.perceive(rgb, depth, camera).unsure.kind == eye.THREE_BRANCH
+    seen = read_with_candidates(rgb, depth, camera, expected(previous), previous)
+    assert seen.state is None or seen.state.relabelled() == truth.relabelled()
 
 
 @pytest.mark.xfail(strict=True, reason="a crossing just past a stretch of strands side by side is read at its middle")
