@@ -1160,9 +1160,8 @@ def stub_at(graph: SkeletonGraph, junction: int, width: float) -> bool:
     """Whether a branch of ``junction`` is a loose end within CLAMP_STUB rope widths of it.
 
     At the clamp such a stub may be the free end's tip laid alongside the clamped end (a Y
-    whose straightest pair is the clamped strand and the tip, which read the rope from E_r in
-    a ``figure-eight`` trial, seed 83) or E_l itself beside a strand: the view does not say
-    which branch continues which, so no end is freed there."""
+    whose straightest pair is the clamped strand and the tip) or E_l itself beside a strand:
+    the view does not say which branch continues which, so no end is freed there."""
     return any(
         None in graph.strands[k].ends and len(graph.strands[k].path) < CLAMP_STUB * width
         for k, _ in graph.ports(junction)
