@@ -95,7 +95,9 @@ def draw_on(hand: Manipulator, now: Observation, put: np.ndarray, direction: np.
 
 def bring_into_view(hand: Manipulator, now: Observation, camera: Camera) -> int:
     """Draw rope that reaches the edge of the camera's view back in: the seen rope nearest the
-    edge is held inside it and drawn towards the middle of the table."""
+    edge is held inside it and drawn a short way towards the middle of the table, and again at
+    the next such view: the view cannot say how much rope is out, and a long draw where little
+    is out pushes the rope between the hand and the knot into a loop."""
     p = hand.params
     xy = now.skeleton[:, :2] - camera.position[:2]
     edge = np.abs(xy).max(axis=1)

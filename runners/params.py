@@ -104,7 +104,7 @@ class RunnerParams:
     draw_on: float = 0.02  # m an end left against a strand by a whole move is drawn on
     edge_inside: float = 0.04  # m inside the edge of the view at which rope out of view is held
     edge_around: float = 0.01  # m around the held point over which the rope's direction is taken
-    edge_draw: float = 0.12  # m the rope is drawn back towards the middle of the view
+    edge_draw: float = 0.04  # m the rope is drawn back towards the middle of the view (again while some is out)
 
 
 PARAMS = RunnerParams()
