@@ -850,10 +850,7 @@ def loose_ends(graph: SkeletonGraph) -> int:
 
 
 def free_touching_ends(
-    graph: SkeletonGraph,
-    view: View,
-    wanted: int,
-    where: Callable[[int], bool] | None = None,
+    graph: SkeletonGraph, view: View, wanted: int, where: Callable[[int], bool] | None = None
 ) -> SkeletonGraph | None:
     """Free up to ``wanted`` rope ends that touch another strand (None if there is none).
 
@@ -1242,8 +1239,12 @@ def rope_graph(rgb: np.ndarray, depth: np.ndarray, camera: Camera) -> RopeGraph:
     if loose_ends(graph) < 2:
         # E_l is where the clamp is: a strand lying against the clamped end hides that end.
         marker = np.argwhere(clamp)
-        by_clamp = [np.hypot(*(marker - junction.centre).T).min() < 2.0 * width for junction in graph.junctions]
-        at_clamp = free_touching_ends(graph, view, 1, lambda j: by_clamp[j] and not stub_at(graph, j, width))
+
+        def by_clamp(j: int) -> bool:  # asked only of three-branch junctions, as before
+            beside = np.hypot(*(marker - graph.junctions[j].centre).T).min() < 2.0 * width
+            return beside and not stub_at(graph, j, width)
+
+        at_clamp = free_touching_ends(graph, view, 1, by_clamp)
         graph = at_clamp if at_clamp is not None else graph
     return RopeGraph(view, join_bands(view, graph), clamp)
 
