@@ -117,6 +117,11 @@ def rope_xml(p: WorldParams) -> str:
            hid such a strand and cut it in two for the eye). -->
       <geom name="clamp_block" type="box" size="{0.6 * spacing} {1.7 * p.radius} {0.6 * p.radius}"
             pos="{-0.4 * spacing} 0 {-0.4 * p.radius}" rgba="{clamp}" contype="0" conaffinity="0"/>
+      <!-- The jaw, unseen (group 3), fills the table under the two pinned vertices and a little
+           past them: rope pulled along under the clamped leg jams there, as at a real clamp, and is
+           not wedged into the table under the rigid leg.  It does not touch the rope it holds. -->
+      <geom name="clamp_jaw" type="box" group="3" size="{1.1 * spacing} {1.7 * p.radius} {0.4 * p.radius}"
+            pos="{0.1 * spacing} 0 {-0.6 * p.radius}" rgba="{clamp}"/>
       <flexcomp name="{ROPE}" type="grid" dim="1" count="{p.vertices} 1 1" spacing="{spacing} 0.1 0.1"
                 pos="{p.length / 2} 0 0" radius="{p.radius}" rgba="{rgba}" mass="{p.mass}">
         <edge equality="true"/>
