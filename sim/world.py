@@ -119,14 +119,15 @@ def rope_xml(p: WorldParams) -> str:
             pos="{-0.4 * spacing} 0 {-0.4 * p.radius}" rgba="{clamp}" contype="0" conaffinity="0"/>
       <!-- The jaw, unseen (group 3), fills the table under the two pinned vertices and a little
            past them: rope pulled along under the clamped leg jams there, as at a real clamp, and is
-           not wedged into the table under the rigid leg.  It does not touch the rope it holds. -->
+           not wedged into the table under the rigid leg.  It does not touch the rope it holds, and
+           only the rope touches it (contact bit 2: the fingers collide on bit 1 only). -->
       <geom name="clamp_jaw" type="box" group="3" size="{1.1 * spacing} {1.7 * p.radius} {0.4 * p.radius}"
-            pos="{0.1 * spacing} 0 {-0.6 * p.radius}" rgba="{clamp}"/>
+            pos="{0.1 * spacing} 0 {-0.6 * p.radius}" rgba="{clamp}" contype="2" conaffinity="2"/>
       <flexcomp name="{ROPE}" type="grid" dim="1" count="{p.vertices} 1 1" spacing="{spacing} 0.1 0.1"
                 pos="{p.length / 2} 0 0" radius="{p.radius}" rgba="{rgba}" mass="{p.mass}">
         <edge equality="true"/>
         <elasticity young="{p.young}" poisson="{p.poisson}"/>
-        <contact selfcollide="auto" condim="3" friction="{p.friction}"/>
+        <contact selfcollide="auto" condim="3" friction="{p.friction}" contype="3" conaffinity="3"/>
         <pin id="0 1"/>
       </flexcomp>
     </body>"""
