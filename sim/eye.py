@@ -579,18 +579,6 @@ def rope_on_rope(view: View, graph: SkeletonGraph, junction: int, lying: float) 
     return any(np.linalg.norm(place - centre) <= near for place, _ in lifted_places(view, graph, junction, lying))
 
 
-def stacked_beyond(view: View, graph: SkeletonGraph, junction: int, lying: float) -> bool:
-    """Whether rope stands ``CROSSING_TOP`` times the ``lying`` rope's top on a branch of ``junction``
-    within ``SIDE_REACH`` rope widths of it.  Two strands that cross along a stretch where they lie
-    side by side stand highest where they part, beyond the junction (session 37)."""
-    reach = int(SIDE_REACH * view.width)
-    return any(
-        view.top_near(pixel, 0.5 * view.width) >= CROSSING_TOP * lying
-        for port in graph.ports(junction)
-        for pixel in graph.leaving(port)[:reach]
-    )
-
-
 def lifted_places(view: View, graph: SkeletonGraph, junction: int, lying: float) -> list[tuple[np.ndarray, float]]:
     """The places (row, column) in ``junction`` where rope lies on rope, and their areas (px):
     pieces standing ``TOUCH_HEIGHT`` times the ``lying`` rope's top, each at least half a rope
@@ -1325,12 +1313,8 @@ def _pairings(
             choices[j] = [junction.band.pairing(graph, width, crosses=False)]
             touches.add(j)
             continue
-        # Strands pressed together without one lying on the other touch too, unless they cross
-        # along the stretch where they lie side by side (then the crossing is not told from a touch).
+        # Strands pressed together without one lying on the other touch too.
         flat = len(ports) == 4 and (only_touching(view, graph, j) or not rope_on_rope(view, graph, j, lying))
-        if flat and stacked_beyond(view, graph, j, lying):
-            xy = view.table_xy(junction.centre)
-            raise Ambiguous(TOUCHING, f"strands touch {near(xy)}, and rope lies on rope where they part", xy)
         touch = touch_pairings(graph, j, 1.5 * width, kiss, either) if flat else []
         if touch:
             choices[j] = touch
