@@ -21,6 +21,7 @@ from knotasp.sim.world import Camera, RopeWorld, WorldParams, chord_walk, sized_
 from knotasp.drawing import Crossing, Drawing, draw_curve  # noqa: E402
 from knotasp.examples import resolve_state  # noqa: E402
 from knotasp.notation import State  # noqa: E402
+from knotasp.polyline import resample, self_crossings  # noqa: E402
 from knotasp.random_states import random_curve_state  # noqa: E402
 
 pytestmark = pytest.mark.sim
@@ -230,23 +231,18 @@ def test_rope_under_the_clamped_leg_is_not_wedged_into_the_table() -> None:
     # and the eye read the kink as the straight rope.  The clamp's jaw fills the table under the
     # held edge: a strand laid across it, under the leg, 8 mm from E_l, is pushed out of the table.
     p = WorldParams(length=0.5, vertices=51)
-    step = 0.001
-
-    def line(a: tuple[float, float], b: tuple[float, float]) -> np.ndarray:
-        t = np.linspace(0.0, 1.0, int(np.hypot(b[0] - a[0], b[1] - a[1]) / step), endpoint=False)[:, None]
-        return np.asarray(a) + t * np.subtract(b, a)
+    across = 0.008  # m from E_l, between the two pinned vertices
 
     def arc(centre: tuple[float, float], r: float, a0: float, a1: float) -> np.ndarray:
-        t = np.linspace(a0, a1, int(abs(a1 - a0) * r / step), endpoint=False)
+        t = np.linspace(a0, a1, 30)
         return np.column_stack([centre[0] + r * np.cos(t), centre[1] + r * np.sin(t)])
 
-    across = 0.008  # m from E_l, between the two pinned vertices
-    leg = line((0.0, 0.0), (0.12, 0.0))
-    back = np.vstack([arc((0.12, 0.045), 0.045, -np.pi / 2, np.pi / 2), line((0.12, 0.09), (across + 0.03, 0.09))])
-    down = np.vstack([arc((across + 0.03, 0.06), 0.03, np.pi / 2, np.pi), line((across, 0.06), (across, -0.12))])
-    points = np.vstack([leg, back, down])
-    lower = len(leg) + len(back) + int(np.argmin(np.abs(down[:, 1])))
-    crossing = Crossing(1, np.array([across, 0.0]), across / step, lower, 1)
+    # Out along +x, back round a loop, and down across the leg.
+    corners = np.vstack([[[0.0, 0.0]], arc((0.12, 0.045), 0.045, -np.pi / 2, np.pi / 2),
+                         arc((across + 0.03, 0.06), 0.03, np.pi / 2, np.pi), [[across, -0.12]]])  # fmt: skip
+    points = resample(corners, 500)
+    ((upper, lower, _),) = self_crossings(points)
+    crossing = Crossing(1, np.array([across, 0.0]), upper, lower, 1)
     world = RopeWorld(p)
     world.lay(Drawing(State(()), points, (crossing,), p.radius, 0.01), settle=1.0)
     assert world.vertices()[2:, 2].min() > p.radius - 0.001
