@@ -409,6 +409,16 @@ def curve_matches(points: np.ndarray, state: State, exact: bool = False) -> list
     return upper_first
 
 
+def curve_clearance(points: np.ndarray, state: State, radius: float) -> float | None:
+    """How clear of itself a rope of ``radius`` drawn along ``points`` is, measured as
+    :func:`draw_curve` measures its drawings (None if ``points`` does not draw ``state``)."""
+    upper_first = curve_matches(points, state, exact=True)
+    if upper_first is None:
+        return None
+    relaxer = Relaxer(state, float(arc_length(points)[-1]), 6.0 * radius)
+    return relaxer.how_clear(relaxer.frame(points, upper_first))
+
+
 def crossings_of(points: np.ndarray, state: State, upper_first: list[bool]) -> tuple[Crossing, ...]:
     """Crossings of a verified curve, carrying the state's own labels."""
     # Sorted by the earlier parameter, intersection k is crossing k + 1 of the relabelled state.
@@ -525,6 +535,11 @@ class Relaxer:
         square strands are a clearance apart)."""
         pairs = self.strand_pairs(frame, 0.75 * self.clearance)
         return float(frame.chord[pairs].min()) if pairs.any() else float("inf")
+
+    def how_clear(self, frame: Frame) -> float:
+        """How clear of itself the rope is: its strand distance away from crossings and the
+        gaps between its passages (:func:`passage_gap`), whichever is smaller."""
+        return min(self.clearance_of(frame), passage_gap(frame.passages))
 
     def repulsion(self, frame: Frame) -> np.ndarray:
         # Long reach, short window at crossings: the knot spreads over the table and
@@ -662,7 +677,7 @@ def draw_curve(
             continue
         frame, _ = relaxer.run(points)
         frame = relaxer.evened(frame, count)
-        clear = min(Relaxer(state, length, clearance).clearance_of(frame), passage_gap(frame.passages))
+        clear = Relaxer(state, length, clearance).how_clear(frame)
         if curve_matches(frame.points, state, exact=True) is not None and (best is None or clear > best[0]):
             best = (clear, frame)
         if best is not None and best[0] >= diameter:

@@ -26,13 +26,16 @@ from knotasp.runners.rig import ArmWorld
 from knotasp.sim.truth import true_state
 from knotasp.sim.world import WorldParams
 
-from knotasp.drawing import Drawing, curve_matches, draw_curve
+from knotasp.drawing import Drawing, curve_clearance, draw_curve
 from knotasp.notation import State, parse_state
 from knotasp.polyline import turned
 from knotasp.solver import Setting
 
 STRAIGHT = parse_state("E_l-E_r")
 NOISE = 0.004  # m, amplitude of the seeded smooth shape noise of the laid start
+# m between strands' centre lines away from crossings, at least, in a laid start: a rope radius of
+# bare table between them, so that no two touch as the rope settles (and make a crossing there).
+GAP = 0.009
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,7 @@ class StartVariation:
     turn: float = 0.0  # rad, largest turn of the whole drawing
     shift: float = 0.0  # m, largest move of the drawing along each table axis
     margin: float = 0.015  # m the drawing keeps from the edges of the camera's view (the rope: 3 mm)
+    gap: float = GAP  # m the bent strands keep between them away from crossings
 
 
 def placed(drawing: Drawing, seed: int, start: StartVariation, params: WorldParams) -> Drawing:
@@ -55,7 +59,7 @@ def placed(drawing: Drawing, seed: int, start: StartVariation, params: WorldPara
     angle, move = rng.uniform(-1, 1) * start.turn, rng.uniform(-1, 1, 2) * start.shift
     half = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2) - start.margin
     for scale in 0.5 ** np.arange(6):
-        bent = noisy(drawing, seed, scale * start.bend)
+        bent = noisy(drawing, seed, scale * start.bend, start.gap)
         centre = bent.points.mean(axis=0)
         points = turned(bent.points - centre, scale * angle) + centre + scale * move
         if np.abs(points).max() <= half:
@@ -63,9 +67,11 @@ def placed(drawing: Drawing, seed: int, start: StartVariation, params: WorldPara
     return drawing
 
 
-def noisy(drawing: Drawing, seed: int, amplitude: float = NOISE) -> Drawing:
+def noisy(drawing: Drawing, seed: int, amplitude: float = NOISE, gap: float = GAP) -> Drawing:
     """The drawing bent by a smooth random offset along its normals, halved until the
-    crossing state is unchanged (the noise must not change what is laid)."""
+    crossing state is unchanged and the strands keep ``gap`` m apart away from crossings (or
+    the drawing's own clearance, if less): the noise must not change what is laid, and strands
+    bent onto each other settle into a crossing of their own."""
     rng = np.random.default_rng(seed)
     points = drawing.points
     arc = drawing.arc / max(drawing.arc[-1], 1e-9)
@@ -75,9 +81,10 @@ def noisy(drawing: Drawing, seed: int, amplitude: float = NOISE) -> Drawing:
     waves = rng.normal(size=(3, 2))
     offset = sum(a * np.sin(np.pi * (k + 1) * arc + b) for k, (a, b) in enumerate(waves))
     offset[0] = 0.0  # the clamped end stays where the clamp is
+    least = min(gap, drawing.clearance)
     for _ in range(6):
         bent = points + (amplitude * offset)[:, None] * normal
-        if drawing.state.size == 0 or curve_matches(bent, drawing.state, exact=True) is not None:
+        if drawing.state.size == 0 or (curve_clearance(bent, drawing.state, drawing.radius) or -1.0) >= least:
             return replace(drawing, points=bent)
         amplitude /= 2
     return drawing

@@ -67,3 +67,19 @@ def test_a_trial_start_is_bent_turned_and_moved_but_keeps_its_state() -> None:
         assert np.abs(start).max() <= view - TRIAL_START.margin
         starts.append(start[0] - drawing.points[0])
     assert np.linalg.norm(starts[0] - starts[1]) > 0.01  # each seed lays its own start
+
+
+def test_a_trial_start_keeps_its_strands_apart() -> None:
+    """Seed 110's bend, at full amplitude, lays two strands of the overhand 2 mm apart (centre
+    lines: the ropes overlap), and the laid rope settles into a tangle there; the bend is halved
+    until they keep ``GAP`` between them."""
+    from knotasp.runners.demos import GAP, placed
+    from knotasp.runners.trials import TRIAL_START, trial_params
+
+    from knotasp.drawing import curve_clearance, draw_curve
+    from knotasp.examples import resolve_state
+
+    state, params = resolve_state("overhand"), trial_params(110)
+    drawing = draw_curve(state, length=params.length, radius=params.radius)
+    start = placed(drawing, 110, TRIAL_START, params).points
+    assert curve_clearance(start, state, params.radius) >= GAP
