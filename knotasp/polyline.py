@@ -79,6 +79,13 @@ def unit(angle: float) -> np.ndarray:
     return np.array([np.cos(angle), np.sin(angle)])
 
 
+def distance_to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance in the plane of each of ``points`` (rows) to the segment from ``a`` to ``b``."""
+    d = b - a
+    t = np.clip((points - a) @ d / max(float(d @ d), 1e-18), 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * d), axis=1)
+
+
 def perpendicular(v: np.ndarray) -> np.ndarray:
     """``v`` turned a quarter turn anticlockwise."""
     return np.array([-v[1], v[0]])

@@ -89,7 +89,7 @@ def draw_on(hand: Manipulator, now: Observation, put: np.ndarray, direction: np.
     is not repeated from the last clear view: the knot has moved since)."""
     hand.say("drawing the end on, clear of the strand it lies against")
     failure = "the hand could not grasp the end where it put it"
-    hand.drag(*now.snap(put), direction, hand.params.draw_on * direction, failure)
+    hand.drag(*hand.grasp_place(now, put), direction, hand.params.draw_on * direction, failure)
     return 1
 
 

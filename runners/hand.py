@@ -47,6 +47,13 @@ class Manipulator:
                 self.say(f"{why}; {'giving this grasp point up' if again else 'asking again'}")
         return False
 
+    def grasp_place(self, seen: Observation, xy: np.ndarray) -> tuple[np.ndarray, float]:
+        """The rope seen nearest ``xy`` that the hand can take, and its top: not the edge the clamp
+        holds (the fingers would close on the clamp's rope and miss), only rope lying over it,
+        whose top is higher than halfway from the held rope's (2 radii) to rope on it (4)."""
+        r = self.world.params.radius
+        return seen.snap(xy, self.world.clamped_edge(), self.params.clamp_keep, 3.0 * r)
+
     def _fallen(self, seen: Observation, lost: np.ndarray) -> tuple[np.ndarray, float]:
         """Where to grasp again a rope that slipped out of the hand at ``lost``, and its top.
 
@@ -54,7 +61,7 @@ class Manipulator:
         over, and then on top of it: of the rope seen within ``regrasp_reach`` of ``lost``, the
         top-most if it lies a rope radius higher than the rest (a crossing), else the nearest."""
         p, r = self.params, self.world.params.radius
-        xy, top = seen.snap(lost)
+        xy, top = self.grasp_place(seen, lost)
         near = seen.skeleton[np.linalg.norm(seen.skeleton[:, :2] - lost, axis=1) < p.regrasp_reach]
         if len(near) and near[:, 2].max() > top + r:
             k = int(np.argmax(near[:, 2]))
@@ -102,7 +109,7 @@ class Manipulator:
                 seen = self.look("after a missed grasp")
                 now = seen if seen.skeleton is not None and len(seen.skeleton) else now
             tangent = clear.tangent(at + shift, p.tangent_reach)
-            xy, top = now.snap(clear.point(at + shift))
+            xy, top = self.grasp_place(now, clear.point(at + shift))
             if self.pick(xy, top, tangent):
                 break
         else:

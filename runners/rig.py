@@ -110,6 +110,11 @@ class ArmWorld(RopeWorld):
     def grip_position(self) -> np.ndarray:
         return self.data.site(GRIP).xpos.copy()
 
+    def clamped_edge(self) -> np.ndarray:
+        """Table xy (2, 2) of the rope edge the clamp holds, its pinned vertices: where the rig's
+        own fixture is, known without looking."""
+        return self.vertices()[list(self.arm_params.rope_pinned), :2]
+
     def pick(self, xy: np.ndarray, yaw: float, z: float) -> bool:
         """Come down from above onto ``xy`` with the fingers along ``yaw`` and close on the rope.
 

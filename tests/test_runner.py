@@ -12,6 +12,7 @@ from dataclasses import replace  # noqa: E402
 import numpy as np  # noqa: E402
 from knotasp.runners.demos import STRAIGHT, dividing_points, noisy, setup, simulate, straight_rope  # noqa: E402
 from knotasp.runners.execute import Runner, first_plan, in_goal_labels  # noqa: E402
+from knotasp.runners.hand import Manipulator  # noqa: E402
 from knotasp.runners.observe import observe  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
@@ -22,6 +23,7 @@ from knotasp.drawing import Drawing, crossings_of, curve_matches, draw_curve  # 
 from knotasp.examples import resolve_state  # noqa: E402
 from knotasp.notation import State  # noqa: E402
 from knotasp.planner import Problem  # noqa: E402
+from knotasp.polyline import distance_to_segment  # noqa: E402
 from knotasp.solver import Plan, Setting, successors  # noqa: E402
 
 pytestmark = pytest.mark.sim
@@ -226,4 +228,27 @@ def test_a_strand_slid_across_a_crossing() -> None:
     assert [s.step.op for s in result.steps] == ["AO_III"], result.message
     assert true_state(world.vertices()).relabelled() == goal.relabelled()
     assert result.success, result.message
+    world.close()
+
+
+def test_no_grasp_is_aimed_at_the_rope_the_clamp_holds() -> None:
+    """The rope seen nearest a place the hand means to take may be the clamped edge (an end
+    pushed off the strand it lay on at the clamp, overhand trial seed 102): the fingers close on
+    the clamp's rope there and miss, every time.  The hand takes the free rope nearest it."""
+    params = WorldParams()
+    world = ArmWorld(params)
+    drawing = draw_curve(OVERHAND, length=params.length, radius=params.radius)
+    hand = Manipulator(world, PARAMS, lambda caption: world.look()[0], lambda text: None)
+    world.lay(drawing, settle=0.5)
+    edge = world.clamped_edge()
+    meant, along = edge.mean(axis=0), edge[1] - edge[0]
+    obs, _ = world.look(settle=0.1)
+    xy, top = obs.snap(meant)
+    assert distance_to_segment(xy[None, :], *edge)[0] < PARAMS.clamp_keep
+    assert not hand.pick(xy, top, along)  # the nearest rope seen is the clamp's
+    world.lay(drawing, settle=0.5)
+    obs, _ = world.look(settle=0.1)
+    xy, top = hand.grasp_place(obs, meant)
+    assert distance_to_segment(xy[None, :], *edge)[0] >= PARAMS.clamp_keep
+    assert hand.pick(xy, top, along)
     world.close()
