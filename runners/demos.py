@@ -84,7 +84,8 @@ def noisy(drawing: Drawing, seed: int, amplitude: float = NOISE, gap: float = GA
     least = min(gap, drawing.clearance)
     for _ in range(6):
         bent = points + (amplitude * offset)[:, None] * normal
-        if drawing.state.size == 0 or (curve_clearance(bent, drawing.state, drawing.radius) or -1.0) >= least:
+        clear = curve_clearance(bent, drawing.state, drawing.radius) if drawing.state.size else np.inf
+        if clear is not None and clear >= least:
             return replace(drawing, points=bent)
         amplitude /= 2
     return drawing

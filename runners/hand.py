@@ -48,11 +48,15 @@ class Manipulator:
         return False
 
     def grasp_place(self, seen: Observation, xy: np.ndarray) -> tuple[np.ndarray, float]:
-        """The rope seen nearest ``xy`` that the hand can take, and its top: not the edge the clamp
-        holds (the fingers would close on the clamp's rope and miss), only rope lying over it,
-        whose top is higher than halfway from the held rope's (2 radii) to rope on it (4)."""
+        """The rope seen nearest ``xy`` that the hand can take, and its top: not the rope the
+        clamp holds (the fingers would close on it and miss), only rope lying over it, whose top
+        is higher than halfway from the held rope's (2 radii) to rope on it (4).  The held rope
+        reaches half an edge past the clamped edge: the first free vertex is a whole edge past
+        it, and the fingers must come within the grasp's reach of a free vertex."""
         r = self.world.params.radius
-        return seen.snap(xy, self.world.clamped_edge(), self.params.clamp_keep, 3.0 * r)
+        a, b = self.world.clamped_edge()
+        held = np.array([a, b + 0.5 * (b - a)])
+        return seen.snap(xy, held, self.params.clamp_keep, 3.0 * r)
 
     def _fallen(self, seen: Observation, lost: np.ndarray) -> tuple[np.ndarray, float]:
         """Where to grasp again a rope that slipped out of the hand at ``lost``, and its top.

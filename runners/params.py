@@ -36,7 +36,7 @@ class RunnerParams:
     grasp_shift: float = 0.01  # m along the rope between the places tried after a missed grasp
     end_margin: float = 0.01  # m from a rope end inside which no grasp is tried
     regrasp_reach: float = 0.015  # m around where a rope slipped out of the hand in which it is grasped again
-    clamp_keep: float = 0.006  # m from the clamped edge within which lying rope is the clamp's, not grasped
+    clamp_keep: float = 0.003  # m (a rope radius) from the held rope's centre line: lying rope there is the clamp's
 
     # --- UO_IV: an end taken out of its crossing -----------------------------------------------
     increment: float = 0.02  # m per increment: small enough not to overshoot the next state
