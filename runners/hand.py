@@ -12,6 +12,8 @@ from knotasp.runners.params import RunnerParams
 from knotasp.runners.rig import ArmWorld
 from knotasp.runners.technique import Move, StepFailed
 
+from knotasp.polyline import distance_to_segment
+
 
 @dataclass
 class Manipulator:
@@ -53,10 +55,10 @@ class Manipulator:
         is higher than halfway from the held rope's (2 radii) to rope on it (4).  The held rope
         reaches half an edge past the clamped edge: the first free vertex is a whole edge past
         it, and the fingers must come within the grasp's reach of a free vertex."""
-        r = self.world.params.radius
         a, b = self.world.clamped_edge()
-        held = np.array([a, b + 0.5 * (b - a)])
-        return seen.snap(xy, held, self.params.clamp_keep, 3.0 * r)
+        rope = seen.skeleton
+        near = distance_to_segment(rope[:, :2], a, b + 0.5 * (b - a)) < self.params.clamp_keep
+        return seen.snap(xy, allowed=~near | (rope[:, 2] >= 3.0 * self.world.params.radius))
 
     def _fallen(self, seen: Observation, lost: np.ndarray) -> tuple[np.ndarray, float]:
         """Where to grasp again a rope that slipped out of the hand at ``lost``, and its top.

@@ -23,7 +23,7 @@ from knotasp.sim.world import Camera
 from skimage.morphology import skeletonize
 
 from knotasp.notation import State
-from knotasp.polyline import Polyline, arc_length, distance_to_segment
+from knotasp.polyline import Polyline, arc_length
 
 
 @dataclass(frozen=True)
@@ -71,15 +71,12 @@ class Observation:
         found = re.findall(r"near \((-?[0-9.]+), (-?[0-9.]+)\) m", " ".join(self.ambiguous))
         return np.array([float(found[-1][0]), float(found[-1][1])]) if found else None
 
-    def snap(self, xy: np.ndarray, held: np.ndarray | None = None, reach: float = 0.0,
-             lying: float = 0.0) -> tuple[np.ndarray, float]:  # fmt: skip
-        """The seen centre-line point nearest ``xy`` and the rope top height there; not one
-        within ``reach`` m of the edge ``held`` ((2, 2) table xy, the clamp's) whose top is below
-        ``lying`` m: rope the clamp holds, not rope lying over it (if any other is seen)."""
+    def snap(self, xy: np.ndarray, allowed: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+        """The seen centre-line point nearest ``xy`` and the rope top height there, of those
+        ``allowed`` (a mask over ``skeleton``; all if None or if it allows none)."""
         seen = self.skeleton
-        if held is not None:
-            off = (distance_to_segment(seen[:, :2], held[0], held[1]) >= reach) | (seen[:, 2] >= lying)
-            seen = seen[off] if off.any() else seen
+        if allowed is not None and allowed.any():
+            seen = seen[allowed]
         k = int(np.argmin(np.linalg.norm(seen[:, :2] - xy, axis=1)))
         return seen[k, :2].copy(), float(seen[k, 2])
 
