@@ -61,7 +61,9 @@ class ModelRope:
         # The rig knows its rope's length, thickness and vertices, not its stiffness or friction;
         # its hand carries at ``speed`` (m/s), the arm's carrying speed (``rig.Motion``).
         nominal = WorldParams()
-        self.world_params = replace(nominal, length=rig.length, radius=rig.radius, vertices=rig.vertices)
+        self.world_params = replace(
+            nominal, length=rig.length, radius=rig.radius, vertices=rig.vertices, timestep=params.model_timestep
+        )
         self.params = params
         self.camera = camera
         self.speed = speed

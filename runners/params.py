@@ -89,6 +89,7 @@ class RunnerParams:
     # --- moves rolled out in the hand's model of the rope (runners/model.py) ------------------
     rollouts: bool = True  # choose a step's first move among candidates by rolling them out in the model
     model_settle: float = 0.5  # s the model rope settles when laid and after a rolled-out move
+    model_timestep: float = 0.01  # s per step of the model rope: twice the world's, as faithful (docs/runner.md)
     seen_margin: float = 0.01  # m inside the view's edge the model rope must stay for the eye to see it whole
     turn_angle: float = 0.35  # rad either side of a pull's planned direction that is tried as well
     length_share: float = 0.3  # share of a move's planned length tried shorter and longer as well

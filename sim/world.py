@@ -265,11 +265,16 @@ class RopeWorld:
 
     def _add_noise(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         p = self.params
+        # Single precision, in place: double-precision noise on 2.5 M values was 5% of a ravel's wall.
         if p.pixel_noise > 0:
-            noisy = rgb + self._noise.normal(0.0, p.pixel_noise, rgb.shape)
-            rgb = np.clip(np.round(noisy), 0, 255).astype(np.uint8)
+            noisy = self._noise.standard_normal(rgb.shape, dtype=np.float32)
+            noisy *= p.pixel_noise
+            noisy += rgb
+            rgb = np.clip(np.rint(noisy, out=noisy), 0, 255, out=noisy).astype(np.uint8)
         if p.depth_noise > 0:
-            depth = (depth + self._noise.normal(0.0, p.depth_noise, depth.shape)).astype(depth.dtype)
+            noise = self._noise.standard_normal(depth.shape, dtype=np.float32)
+            noise *= p.depth_noise
+            depth = (depth + noise).astype(depth.dtype)
         return rgb, depth
 
     def close(self) -> None:
