@@ -41,8 +41,9 @@ class RunnerParams:
     # --- UO_IV: an end taken out of its crossing -----------------------------------------------
     increment: float = 0.02  # m per increment: small enough not to overshoot the next state
     pull_most: float = 0.02  # m a down-end is pulled back by at a time (less where less of it is left)
-    kink_pull: float = 0.05  # m the same for a kink's end, or one that trails more than ``long_end`` behind it
-    long_end: float = 0.15  # m of down-end past its crossing beyond which it is pulled ``kink_pull`` at a time
+    kink_pull: float = 0.08  # m the same for a kink's end (it trails the rest of the rope)
+    long_pull: float = 0.05  # m the same for an end that trails more than ``long_end`` behind its crossing
+    long_end: float = 0.15  # m of down-end past its crossing beyond which it is pulled ``long_pull`` at a time
     kink_open: float = 0.5  # share of a kink's pull turned from back along its rope to straight out of its loop
     long_up_end: float = 0.11  # m of up-end past its crossing beyond which it is pulled back through, as a down-end
     pull_turn: float = 1.05  # rad at most that a down-end's pull is turned off its line to draw it clear of rope

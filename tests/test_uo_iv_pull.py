@@ -117,7 +117,7 @@ def test_a_kinks_pull_is_turned_half_way_out_of_its_loop() -> None:
 def test_a_down_end_is_pulled_pull_most_unless_it_trails_long_end(points: int, long: bool) -> None:
     """An end whose crossing is not its own loop's (the overhand's last passage, ``3l-``) is
     pulled ``pull_most`` at a time while it is short; one that trails more than ``long_end``
-    behind its crossing is pulled ``kink_pull``, as a kink's end is."""
+    behind its crossing is pulled ``long_pull``."""
     knot = resolve_state("overhand")
     step = first_step(knot)
     assert step.end == "right" and knot.passages[-1].part == "l"
@@ -127,8 +127,8 @@ def test_a_down_end_is_pulled_pull_most_unless_it_trails_long_end(points: int, l
     assert (obs.length - obs.passage_arcs[-1] > PARAMS.long_end) == long
     technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))
     (move,) = technique.candidates(step, knot, obs, Attempt(1, stale=True))
-    assert PARAMS.pull_most != PARAMS.kink_pull
-    assert move.length == pytest.approx(PARAMS.kink_pull if long else PARAMS.pull_most)
+    assert len({PARAMS.pull_most, PARAMS.long_pull, PARAMS.kink_pull}) == 3
+    assert move.length == pytest.approx(PARAMS.long_pull if long else PARAMS.pull_most)
 
 
 def test_a_down_ends_pull_is_turned_off_rope_that_lies_beside_its_way() -> None:
@@ -174,8 +174,8 @@ SWUNG = replace(PARAMS, long_up_end=1.0)  # every up-end here swung, however lon
 
 def test_a_long_up_end_is_pulled_back_through_its_crossing_from_behind() -> None:
     """An up-end longer than ``long_up_end`` has no face to be laid in: it is held just behind
-    its crossing and pulled back along its own path, as a down-end is (``kink_pull`` at a time,
-    the end being longer than ``long_end``)."""
+    its crossing and pulled back along its own path, as a down-end is (``kink_pull`` at a time:
+    this end leaves a loop of its own crossing)."""
     obs = up_kink_view()
     assert obs.length - obs.passage_arcs[1] > PARAMS.long_up_end
     technique = UncrossEnd(Context(PARAMS, resolve_state("E_l-E_r"), None, lambda _: None))

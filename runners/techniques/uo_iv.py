@@ -46,12 +46,12 @@ class UncrossEnd(Technique):
         return abs(tip - obs.symbol_arc(terminal(step, state)))
 
     def pull(self, step: Step, state: State, obs: Observation) -> float:
-        """Length (m) of one pull of a down-end from behind its crossing: ``pull_most``, or
-        ``kink_pull`` where the end trails more than ``long_end`` of rope behind it (a kink's end
-        always does), or just what draws the tip out to where the rope is held (what longer pulls
-        gain and cost: docs/runner.md, UO_IV)."""
+        """Length (m) of one pull of a down-end from behind its crossing: ``pull_most``,
+        ``long_pull`` where the end trails more than ``long_end`` of rope behind it, ``kink_pull``
+        at a kink (whose end trails the rest of the rope), or just what draws the tip out to where
+        the rope is held (what longer pulls gain and cost: docs/runner.md, UO_IV)."""
         p, rest = self.params, self.remaining(step, state, obs)
-        most = p.kink_pull if kink(step, state) or rest > p.long_end else p.pull_most
+        most = p.kink_pull if kink(step, state) else p.long_pull if rest > p.long_end else p.pull_most
         return min(most, rest + p.near)
 
     def end_crossing(self, step: Step, state: State, obs: Observation) -> float:
