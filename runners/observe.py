@@ -136,7 +136,8 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
     leaves more than ``UNSEEN_ROPE`` of it out is refused: the walk went straight through a
     tangle, past a curl or crossings it did not see.  An inferred reading may leave out a tip
     slid under a strand, up to ``UNSEEN_INFERRED``, not a strand hidden beside another; it is
-    ``touching`` and decides nothing but the plan's prediction."""
+    ``touching`` and decides nothing but the plan's prediction.  Any reading that leaves a place
+    of rope on rope away from all its crossings is refused too (:func:`knotasp.sim.eye.unread_lifts`)."""
     view = eye.View(depth, camera, 1.0)  # for heights only: the width is the trace's business
     rope = eye.colour_mask(rgb, eye.ROPE_HSV)
     skeleton = _skeleton(rope, view)
@@ -154,6 +155,10 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
             return Observation(None, ambiguous, skeleton=skeleton, out_of_view=out_of_view)
         traced = fit
     line, heights, marks = _polyline(traced)
+    tips = camera.to_pixel(line[[0, -1]])[:, ::-1]  # (row, column) of E_l and E_r
+    if lifts := eye.unread_lifts(traced, tips):
+        why = f"rope lies on rope {eye.near(traced.view.table_xy(lifts[0]))}, where the reading has no crossing"
+        return Observation(None, (*ambiguous, why), skeleton=skeleton, out_of_view=out_of_view)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer
     arc = arc_length(line)
     if rope_length is not None and rope_length - arc[-1] > (UNSEEN_INFERRED if touching else UNSEEN_ROPE):

@@ -597,6 +597,23 @@ def lifted_places(view: View, graph: SkeletonGraph, junction: int, lying: float)
     return [(np.array([centroids[k][1] + r0, centroids[k][0] + c0]), float(stats[k, cv2.CC_STAT_AREA])) for k in big]
 
 
+def unread_lifts(trace: Trace, tips: np.ndarray) -> list[np.ndarray]:
+    """The places (row, column) where rope lies on rope, ``TOUCH_HEIGHT`` times the lying rope's
+    top over at least half a rope width square, that lie more than ``PLACE_REACH`` rope widths from
+    every crossing of the trace's reading and from the rope's ``tips`` (rows, columns: a tip may
+    rest on a strand it does not cross): each is a crossing the reading left out (a strand that
+    crosses just where it comes out of a band of two strands side by side, read as a touch)."""
+    view, graph = trace.view, trace.graph
+    heights = view.camera.position[2] - view.depth
+    lying_on = (view.rope & (heights >= TOUCH_HEIGHT * lying_top(graph, view))).astype(np.uint8)
+    lying_on = cv2.morphologyEx(lying_on, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))  # single noisy pixels
+    count, _, stats, centroids = cv2.connectedComponentsWithStats(lying_on, connectivity=8)
+    crossings = [graph.junctions[p.junction].centre for p in trace.passages if p.crossing] + list(tips)
+    places = [np.array([centroids[k][1], centroids[k][0]]) for k in range(1, count)
+              if stats[k, cv2.CC_STAT_AREA] >= view.width**2 / 2]  # fmt: skip
+    return [x for x in places if all(np.linalg.norm(x - c) > PLACE_REACH * view.width for c in crossings)]
+
+
 def two_ropes_broad(view: View, graph: SkeletonGraph, junction: int) -> bool:
     """Whether the rope at the junction's centre is two ropes broad: two strands that twist or
     hook round each other where they run side by side (where one crossing is, however shallow,

@@ -170,6 +170,22 @@ def test_a_crossing_just_past_strands_side_by_side_is_not_misread(name: str) -> 
     assert read is None or read.relabelled() == truth.relabelled()
 
 
+@pytest.mark.parametrize("name", ["overhand-s117-0087.npz", "figure-eight-s101-0024.npz"])
+def test_the_runner_refuses_a_reading_that_leaves_rope_on_rope_uncrossed(name: str) -> None:
+    """Two frames where a strand crosses just past a band of two strands side by side and the
+    plain eye reads a touch: the last kink of overhand trial seed 117 (session 39, read as the
+    straight rope: the trial ended "goal reached" on the true kink ``1u+ 1l+``) and the
+    figure-eight frame above.  The upper strand stands 2.5 lying ropes high there, and the
+    runner's reading, which asks every place of rope on rope to be one of its crossings, is unsure."""
+    from knotasp.runners.observe import observe
+
+    rgb, depth, camera, truth, previous = frame(name)
+    plain = eye.perceive(rgb, depth, camera).state
+    assert plain is not None and plain.relabelled() != truth.relabelled()  # the plain eye's misreading
+    seen = observe(rgb, depth, camera, expected(previous), rope_length(name), previous)
+    assert seen.state is None and "rope lies on rope" in seen.ambiguous[-1]
+
+
 def test_a_tip_just_under_a_strand_cannot_be_decided_and_stays_unsure() -> None:
     # The right end's tip is tucked under a strand (the strand lifted 3 mm over it). Whether
     # its last vertex is past the strand's centre line (a crossing: the true state) or short
