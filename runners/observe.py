@@ -136,8 +136,8 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
     leaves more than ``UNSEEN_ROPE`` of it out is refused: the walk went straight through a
     tangle, past a curl or crossings it did not see.  An inferred reading may leave out a tip
     slid under a strand, up to ``UNSEEN_INFERRED``, not a strand hidden beside another; it is
-    ``touching`` and decides nothing but the plan's prediction.  Any reading that leaves a place
-    of rope on rope away from all its crossings is refused too (:func:`knotasp.sim.eye.unread_lifts`)."""
+    ``touching`` and decides nothing but the plan's prediction.  A reading of the straight rope
+    where rope lies on rope away from its tips is refused too (:func:`knotasp.sim.eye.unread_lifts`)."""
     view = eye.View(depth, camera, 1.0)  # for heights only: the width is the trace's business
     rope = eye.colour_mask(rgb, eye.ROPE_HSV)
     skeleton = _skeleton(rope, view)
@@ -156,7 +156,9 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, candidates: Sequ
         traced = fit
     line, heights, marks = _polyline(traced)
     tips = camera.to_pixel(line[[0, -1]])[:, ::-1]  # (row, column) of E_l and E_r
-    if lifts := eye.unread_lifts(traced, tips):
+    # The straight rope ends a run: it must not be read where rope lies on rope.  (Asked of every
+    # reading, the rule refused views mid-step whose next looks read right, and tangled a ravel.)
+    if not len(traced.state) and (lifts := eye.unread_lifts(traced, tips)):
         why = f"rope lies on rope {eye.near(traced.view.table_xy(lifts[0]))}, where the reading has no crossing"
         return Observation(None, (*ambiguous, why), skeleton=skeleton, out_of_view=out_of_view)
     line = _smooth(line)  # arc lengths on the smoothed line: the pixel staircase is longer

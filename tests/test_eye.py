@@ -170,15 +170,15 @@ def test_a_crossing_just_past_strands_side_by_side_is_not_misread(name: str) -> 
     assert read is None or read.relabelled() == truth.relabelled()
 
 
-@pytest.mark.parametrize("name", ["overhand-s117-0087.npz", "figure-eight-s101-0024.npz"])
-def test_the_runner_refuses_a_reading_that_leaves_rope_on_rope_uncrossed(name: str) -> None:
-    """Two frames where a strand crosses just past a band of two strands side by side and the
-    plain eye reads a touch: the last kink of overhand trial seed 117 (session 39, read as the
-    straight rope: the trial ended "goal reached" on the true kink ``1u+ 1l+``) and the
-    figure-eight frame above.  The upper strand stands 2.5 lying ropes high there, and the
-    runner's reading, which asks every place of rope on rope to be one of its crossings, is unsure."""
+def test_the_runner_refuses_the_straight_rope_where_rope_lies_on_rope() -> None:
+    """The last kink of overhand trial seed 117 (session 39): its strand crosses just past a band
+    of two strands side by side, and the plain eye reads a touch, the straight rope (the trial
+    ended "goal reached" on the true kink ``1u+ 1l+``).  The upper strand stands 2.5 lying ropes
+    high there, and the runner's reading, which asks the straight rope to lie on itself nowhere
+    but at its tips, is unsure."""
     from knotasp.runners.observe import observe
 
+    name = "overhand-s117-0087.npz"
     rgb, depth, camera, truth, previous = frame(name)
     plain = eye.perceive(rgb, depth, camera).state
     assert plain is not None and plain.relabelled() != truth.relabelled()  # the plain eye's misreading
