@@ -608,10 +608,10 @@ def unread_lifts(trace: Trace, tips: np.ndarray) -> list[np.ndarray]:
     lying_on = (view.rope & (heights >= TOUCH_HEIGHT * lying_top(graph, view))).astype(np.uint8)
     lying_on = cv2.morphologyEx(lying_on, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))  # single noisy pixels
     count, _, stats, centroids = cv2.connectedComponentsWithStats(lying_on, connectivity=8)
-    crossings = [graph.junctions[p.junction].centre for p in trace.passages if p.crossing] + list(tips)
+    explained = [graph.junctions[p.junction].centre for p in trace.passages if p.crossing] + list(tips)
     places = [np.array([centroids[k][1], centroids[k][0]]) for k in range(1, count)
               if stats[k, cv2.CC_STAT_AREA] >= view.width**2 / 2]  # fmt: skip
-    return [x for x in places if all(np.linalg.norm(x - c) > PLACE_REACH * view.width for c in crossings)]
+    return [x for x in places if all(np.linalg.norm(x - c) > PLACE_REACH * view.width for c in explained)]
 
 
 def two_ropes_broad(view: View, graph: SkeletonGraph, junction: int) -> bool:
