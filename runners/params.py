@@ -81,11 +81,19 @@ class RunnerParams:
     tuck_window: float = 0.05  # m either side of D_i^u searched for the strand's point nearest the tip
     tuck_carry: float = 0.07  # m the strand is carried over the tucked tip at first
     tuck_more: float = 0.01  # m further it is carried at every second try
+    kink_tuck_far: float = 0.2  # m off the strand at which the tip of a down-end kink's end is first laid
+    kink_tuck_near: float = 0.04  # m off it at which that tip ends
+    kink_tuck_carry: float = 0.15  # m the strand is carried over it: the end comes out about 10 cm long
+    kink_reach: float = 0.25  # m of rope at least between the fixed end and a down-end kink's strand
     flank: float = 0.02  # m kept clear of the passages that flank a dividing point
     own_piece: float = 0.03  # m before its last crossing from which rope counts as the end's own piece
     around_place: float = 0.03  # m either side of a crossing place not counted as rope the carry meets
     lead_start: float = 0.01  # m along the end's line before a strand it meets counts
     place_step: float = 0.01  # m between the places tried for a crossing inside the knot
+    route_clearance: float = 0.02  # m a carry led round the rope keeps from it (runners/route.py)
+    route_spacing: float = 0.015  # m between the table points such a way is found over (under twice the clearance)
+    route_own: float = 0.05  # m of rope behind the held point that moves with the end, not in its way
+    route_lead: float = 0.04  # m an end led round the rope is first drawn out along its own line
 
     # --- moves rolled out in the hand's model of the rope (runners/model.py) ------------------
     rollouts: bool = True  # choose a step's first move among candidates by rolling them out in the model

@@ -193,6 +193,19 @@ def test_ties_the_overhand_of_fig7() -> None:
     assert [s["op"] for s in report["steps"]] == ["CO_IV"] * 3 and report["replans"] == 0, report
 
 
+def test_ties_the_right_overhand_from_a_kink_tucked_deep() -> None:
+    """``knotasp simulate tie overhand-right``: its first crossing is a down-end kink. Tucked at
+    D_1^u, the end came out 2 cm long and no lead reached the loop ("no place on the rope");
+    tucked deep, with its strand taken 25 cm from the clamp, it comes out long enough, and the
+    lead round the rope to the loop makes crossing 2 as planned. The true final state is the goal."""
+    goal = resolve_state("overhand-right")
+    report = simulate("tie", goal, seed=0)
+    first, second = report["steps"][:2]
+    assert (first["op"], first["to"], second["op"], second["to"]) == (
+        "CO_IV", "1u+ 1l+", "CO_IV", "1u+ 2l+ 1l+ 2u+"), report  # fmt: skip
+    assert report["success"] and report["true_final"] == goal.relabelled().ascii(), report
+
+
 SHORT = replace(WorldParams(), length=0.5, vertices=51)  # 1 cm edges as the default rope, fewer of them
 
 

@@ -7,6 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 from knotasp.runners.observe import Observation
+from knotasp.runners.route import Table
 from knotasp.runners.technique import Attempt, Move, StepFailed, Technique
 
 from knotasp.notation import State
@@ -42,16 +43,18 @@ class CrossEnd(Technique):
 
         at = tip - outward * p.tip_hold
         start = obs.point(at)
+        inside = any(min(s_l, s_u) < a < max(s_l, s_u) for a in obs.passage_arcs)
         if abs(tip - s_u) > abs(tip - s_l):
-            return self.tuck_under(obs, tip, s_u, across, outward, done)
-        if any(min(s_l, s_u) < a < max(s_l, s_u) for a in obs.passage_arcs):
+            return self.tuck_under(obs, tip, s_u if inside else self.kink_strand(s_u, obs, outward), across,
+                                   outward, done, kink=not inside)  # fmt: skip
+        if inside:
             # Over a strand inside the knot: where the end's line from its last crossing meets the
             # stretch of D_i^l, across it and on, laid down gliding so the trailed piece lies taut.
             # The end is not turned: turned inside a knot, the held piece curls the rope behind it.
             beyond = min(abs(tip - s_u), p.beyond_inside) + p.increment * done
-            x_at = self.clear_place(obs, state, (c, "l"), across, beyond, outward)
+            x_at, way = self.clear_place(obs, state, (c, "l"), across, beyond, outward, at)
             x, m = obs.point(x_at), across(x_at)
-            path = [x - p.approach * m - start, x + p.approach * m - start, x + beyond * m - start]
+            path = [q - start for q in (*way, x - p.approach * m, x + p.approach * m, x + beyond * m)]
             return Move(at, path, lift=p.cross_lift, glide=True, whole=True)
         # A kink (no passage between D_i^l and D_i^u): the end, turned to lead, is carried across the
         # strand a little before D_i^l and on by the rope the goal has beyond D_i^u, as far as the
@@ -62,18 +65,37 @@ class CrossEnd(Technique):
         path = [x - p.approach * m - start, x + p.approach * m - start, x + beyond * m - start]
         return Move(at, path, lift=p.cross_lift, heading=outward * m)
 
-    def tuck_under(self, obs: Observation, tip: float, s_u: float, across: Across, outward: float, done: int) -> Move:
+    def tuck_under(self, obs: Observation, tip: float, s_u: float, across: Across, outward: float, done: int,
+                   kink: bool) -> Move:  # fmt: skip
         """A down-end CO_IV: the end laid off D_i^u's strand pointing at it, then that strand, where
-        it is nearest the tip, carried over the tip (as the paper says, the upper part is grasped)."""
+        it is nearest the tip, carried over the tip (as the paper says, the upper part is grasped).
+        A kink's end is laid deep and its strand carried far, so that the end comes out long
+        enough to be led through the loop after; the strand over it is too light to hold it while
+        the end is drawn out further (docs/runner.md, Tying)."""
         p = self.params
+        far, near, carry = (p.kink_tuck_far, p.kink_tuck_near, p.kink_tuck_carry) if kink else (
+            p.tuck_far, p.tuck_near, p.tuck_carry)  # fmt: skip
         if done % 2 == 0:
             at = tip - outward * p.tuck_hold
             a, m, start = obs.point(s_u), across(s_u), obs.point(at)
-            path = [a + p.tuck_far * m - start, a + p.tuck_near * m - start]
+            # Led round the rope in its way: carried straight over it, the end would lie on it.
+            way = self.table(obs, at, outward).way(start, a + far * m) or [a + far * m]
+            path = [q - start for q in (*way, a + near * m)]
             return Move(at, path, lift=p.tuck_lift, heading=-outward * m)
-        near = np.linspace(s_u - p.tuck_window, s_u + p.tuck_window, 41)
-        held = float(near[np.argmin([np.linalg.norm(obs.point(a) - obs.point(tip)) for a in near])])
-        return Move(held, [(p.tuck_carry + p.tuck_more * (done // 2)) * across(held)], lift=p.cross_lift)
+        window = np.linspace(s_u - p.tuck_window, s_u + p.tuck_window, 41)
+        held = float(window[np.argmin([np.linalg.norm(obs.point(a) - obs.point(tip)) for a in window])])
+        return Move(held, [(carry + p.tuck_more * (done // 2)) * across(held)], lift=p.cross_lift)
+
+    def kink_strand(self, s_u: float, obs: Observation, outward: float) -> float:
+        """Where a down-end kink's upper strand is taken: at D_i^u, or further from the fixed end
+        if the rope back to it is shorter than ``kink_reach`` (the strand could not be carried over
+        the tip). Which place a kink's passage has on the rope does not change the state."""
+        p = self.params
+        if outward > 0:
+            before = max([0.0, *(a for a in obs.passage_arcs if a < s_u)])
+            return max(s_u, before + p.kink_reach)
+        after = min([obs.length, *(a for a in obs.passage_arcs if a > s_u)])
+        return min(s_u, after - p.kink_reach)
 
     def dividing_arc(self, point: tuple[int, str], state: State, obs: Observation) -> float:
         """Arc on the observed rope of the goal's dividing point ``point``: between the nearest
@@ -97,6 +119,13 @@ class CrossEnd(Technique):
         after = [obs.symbol_arc(i) for i, g in enumerate(fractions) if g > f]
         return max([0.0, *before]) + self.params.flank, min([*after, obs.length]) - self.params.flank
 
+    def table(self, obs: Observation, at: float, outward: float) -> Table:
+        """The rope in the way of the end held at arc ``at``, and the part of the view it may use."""
+        p, camera = self.params, self.context.camera
+        moving = (obs.arc - at) * outward > -p.route_own
+        return Table(obs.rope, moving, camera.position[:2], camera.half_view - p.view_margin, p.route_clearance,
+                     p.route_spacing)  # fmt: skip
+
     def room(self, x: np.ndarray, direction: np.ndarray) -> float:
         """How far (m) from ``x`` along ``direction`` the camera's view reaches."""
         camera = self.context.camera
@@ -105,10 +134,12 @@ class CrossEnd(Technique):
         return float(min(reach))
 
     def clear_place(self, obs: Observation, state: State, point: tuple[int, str], across: Across, beyond: float,
-                    outward: float) -> float:  # fmt: skip
-        """Where the end crosses for ``point``: where its line from its last crossing meets the
-        stretch of ``point``, if that lead and the carry across meet no other rope; otherwise the
-        place nearest the drawing's that such a lead reaches."""
+                    outward: float, at: float) -> tuple[float, list[np.ndarray]]:  # fmt: skip
+        """Where the end held at ``at`` crosses for ``point``, and the waypoints on the table it is
+        led through before it turns across there: where its line from its last crossing meets the
+        stretch of ``point``, if that lead and the carry across meet no other rope; else the place
+        nearest the drawing's that such a lead reaches without meeting rope; else the nearest that
+        a lead round the rope reaches (``led_round``); else the nearest with the fewest rope met."""
         p = self.params
         lo, hi = self.stretch(point, state, obs)
         last = obs.symbol_arc(len(state) - 1 if outward > 0 else 0)  # the end's last crossing
@@ -126,9 +157,42 @@ class CrossEnd(Technique):
         lead = outward * obs.tangent(last, p.tangent_reach)
         ahead = rope.ray_hit(origin, lead, (obs.arc >= lo) & (obs.arc <= hi), p.lead_start)
         if ahead is not None and hits(ahead) == 0:
-            return ahead
+            return ahead, []
         wanted = self.dividing_arc(point, state, obs)
-        places = [(h, abs(s - wanted), float(s)) for s in np.arange(lo, hi, p.place_step) if (h := hits(s)) is not None]
+        arcs = np.arange(lo, hi, p.place_step)
+        places = [(h, abs(s - wanted), float(s)) for s in arcs if (h := hits(s)) is not None]
+        if places and min(places)[0] == 0:
+            return min(places)[2], []
+        routed = self.led_round(obs, arcs, wanted, across, beyond, own, at, outward)
+        if routed is not None:
+            return routed
         if not places:
             raise StepFailed(f"no place on the rope for {point} that the end can reach from the right side")
-        return min(places)[2]
+        return min(places)[2], []
+
+    def led_round(self, obs: Observation, arcs: np.ndarray, wanted: float, across: Across, beyond: float,
+                  own: np.ndarray, at: float, outward: float) -> tuple[float, list[np.ndarray]] | None:  # fmt: skip
+        """The place among ``arcs`` nearest ``wanted`` that the end reaches round the rope: drawn
+        out first along its own line (through under a strand that lies over it, not dragging that
+        strand aside), then by a way that passes over no rope to short of the place, from where
+        the carry across meets no rope but the strand there."""
+        p = self.params
+        tip = obs.length if outward > 0 else 0.0
+        start = obs.point(at)
+        out = start + p.route_lead * outward * obs.tangent(tip, p.tangent_reach)
+        table = self.table(obs, at, outward)
+        if obs.rope.segment_hits(start, out, table.moving):
+            return None
+        found = []
+        for s in arcs:
+            x, m = obs.point(s), across(s)
+            short, far = x - p.approach * m, x + beyond * m
+            if obs.rope.segment_hits(short, far, own | (np.abs(obs.arc - s) < p.around_place)):
+                continue
+            way = table.way(out, short)
+            if way is not None:
+                found.append((abs(s - wanted), float(s), [out, *way[:-1]]))
+        if not found:
+            return None
+        _, s, way = min(found, key=lambda f: f[0])
+        return s, way
