@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -25,10 +26,14 @@ class Table:
     clearance: float  # m a way keeps from rope that is in the way
     spacing: float  # m between the grid's points
 
+    @cached_property
+    def still(self) -> np.ndarray:
+        """The points of the rope in the way."""
+        return self.rope.points[~self.moving]
+
     def clear(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the segment a-b keeps ``clearance`` from every point of rope in the way."""
-        still = self.rope.points[~self.moving]
-        return not len(still) or float(distance_to_segment(still, a, b).min()) >= self.clearance
+        return not len(self.still) or float(distance_to_segment(self.still, a, b).min()) >= self.clearance
 
     def way(self, start: np.ndarray, goal: np.ndarray) -> list[np.ndarray] | None:
         """Waypoints (table xy, the last is ``goal``) from ``start`` to ``goal`` that pass over no
@@ -56,11 +61,11 @@ class Table:
         return np.stack([x, y], axis=-1)
 
     def _free(self, nodes: np.ndarray) -> np.ndarray:
-        still = self.rope.points[~self.moving]
-        if not len(still):
+        """Which grid points keep ``clearance`` from the rope in the way."""
+        if not len(self.still):
             return np.ones(nodes.shape[:2], dtype=bool)
         flat = nodes.reshape(-1, 2)
-        nearest = np.min(np.linalg.norm(flat[:, None, :] - still[None, :, :], axis=2), axis=1)
+        nearest = np.min(np.linalg.norm(flat[:, None, :] - self.still[None, :, :], axis=2), axis=1)
         return (nearest >= self.clearance).reshape(nodes.shape[:2])
 
     def _nearest_clear(self, nodes: np.ndarray, free: np.ndarray, xy: np.ndarray) -> tuple[int, int] | None:

@@ -15,6 +15,7 @@ from knotasp.operations import Step
 from knotasp.polyline import perpendicular
 
 Across = Callable[[float], np.ndarray]  # arc length -> the unit direction the end crosses the strand there
+Legs = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]  # place -> short of it, past it, rope not met
 
 
 class CrossEnd(Technique):
@@ -78,7 +79,8 @@ class CrossEnd(Technique):
         if done % 2 == 0:
             at = tip - outward * p.tuck_hold
             a, m, start = obs.point(s_u), across(s_u), obs.point(at)
-            # Led round the rope in its way: carried straight over it, the end would lie on it.
+            # Led round the rope in its way: carried straight over it, the end would lie on it
+            # (straight as before where no way round is found).
             way = self.table(obs, at, outward).way(start, a + far * m) or [a + far * m]
             path = [q - start for q in (*way, a + near * m)]
             return Move(at, path, lift=p.tuck_lift, heading=-outward * m)
@@ -146,12 +148,15 @@ class CrossEnd(Technique):
         own = (obs.arc - last) * outward > -p.own_piece  # the end's own piece
         origin, rope = obs.point(last), obs.rope
 
-        def hits(s: float) -> int | None:
+        def legs(s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            """Short of the place at arc ``s``, past it, and the rope not counted as met there."""
             x, m = obs.point(s), across(s)
-            short, far = x - p.approach * m, x + beyond * m
-            if (short - origin) @ m <= 0:
+            return x - p.approach * m, x + beyond * m, own | (np.abs(obs.arc - s) < p.around_place)
+
+        def hits(s: float) -> int | None:
+            short, far, other = legs(s)
+            if (short - origin) @ across(s) <= 0:
                 return None  # the lead would come at it from the wrong side
-            other = own | (np.abs(obs.arc - s) < p.around_place)
             return rope.segment_hits(origin, short, other) + rope.segment_hits(short, far, other)
 
         lead = outward * obs.tangent(last, p.tangent_reach)
@@ -163,31 +168,29 @@ class CrossEnd(Technique):
         places = [(h, abs(s - wanted), float(s)) for s in arcs if (h := hits(s)) is not None]
         if places and min(places)[0] == 0:
             return min(places)[2], []
-        routed = self.led_round(obs, arcs, wanted, across, beyond, own, at, outward)
+        routed = self.led_round(obs, arcs, wanted, legs, at, outward)
         if routed is not None:
             return routed
         if not places:
             raise StepFailed(f"no place on the rope for {point} that the end can reach from the right side")
         return min(places)[2], []
 
-    def led_round(self, obs: Observation, arcs: np.ndarray, wanted: float, across: Across, beyond: float,
-                  own: np.ndarray, at: float, outward: float) -> tuple[float, list[np.ndarray]] | None:  # fmt: skip
+    def led_round(self, obs: Observation, arcs: np.ndarray, wanted: float, legs: Legs, at: float,
+                  outward: float) -> tuple[float, list[np.ndarray]] | None:  # fmt: skip
         """The place among ``arcs`` nearest ``wanted`` that the end reaches round the rope: drawn
         out first along its own line (through under a strand that lies over it, not dragging that
         strand aside), then by a way that passes over no rope to short of the place, from where
-        the carry across meets no rope but the strand there."""
+        the carry across meets no rope but the strand there (``legs``, as ``clear_place`` has them)."""
         p = self.params
-        tip = obs.length if outward > 0 else 0.0
-        start = obs.point(at)
+        start, tip = obs.point(at), obs.length if outward > 0 else 0.0
         out = start + p.route_lead * outward * obs.tangent(tip, p.tangent_reach)
         table = self.table(obs, at, outward)
         if obs.rope.segment_hits(start, out, table.moving):
             return None
         found = []
         for s in arcs:
-            x, m = obs.point(s), across(s)
-            short, far = x - p.approach * m, x + beyond * m
-            if obs.rope.segment_hits(short, far, own | (np.abs(obs.arc - s) < p.around_place)):
+            short, far, other = legs(s)
+            if obs.rope.segment_hits(short, far, other):
                 continue
             way = table.way(out, short)
             if way is not None:
