@@ -25,6 +25,7 @@ if TYPE_CHECKING:
     from knotasp.runners.params import Setting
 
 MODES = ("ravel", "tie", "convert")  # the demos of runners/demos.py
+STARTS = ("arc", "anyhow")  # how a tie lays its straight rope (runners/demos.py)
 
 MAX_CROSSINGS = 8  # the most the world lays: 1.25 m of rope on 1 cm edges in the camera's 0.61 m view
 EGL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"  # Debian's names; MuJoCo renders offscreen through EGL
@@ -100,6 +101,19 @@ def add_runner_options(parser: argparse.ArgumentParser) -> None:
                         help="set a runner parameter (runners/params.py), e.g. --set pull_most=0.05")  # fmt: skip
 
 
+def add_start_option(parser: argparse.ArgumentParser) -> None:
+    """``--start``: how a tie's straight rope is laid."""
+    parser.add_argument("--start", choices=STARTS, default="arc",
+                        help="a tie's straight rope: the open arc (default) or a smooth curve of the seed's, "
+                             "bending either way (anyhow)")  # fmt: skip
+
+
+def tie_start(args: argparse.Namespace) -> str:
+    if args.start != "arc" and args.mode != "tie":
+        raise UsageError(f"--start is a tie option: a {args.mode} lays its knot")
+    return args.start
+
+
 def output(path: str | None, suffixes: tuple[str, ...], what: str) -> None:
     """Refuse an output path whose suffix the command does not write or whose folder is missing or read-only."""
     if path is None:
@@ -171,6 +185,7 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     simulate.add_argument("--video", metavar="FILE", help="save the camera view as .mp4 or .gif")
     simulate.add_argument("--json", action="store_true", help="print one JSON object")
     simulate.add_argument("--max-wall", type=seconds, metavar="SECONDS", help="stop the run after this long")
+    add_start_option(simulate)
     add_runner_options(simulate)
     trials = sub.add_parser("trials", help="success rates of simulated demos over seeded random ropes")
     trials.add_argument("mode", choices=MODES, help="the demo")
@@ -186,6 +201,7 @@ def add_parsers(sub, positive: Callable[[str], int]) -> None:
     trials.add_argument("--plot", metavar="FILE", help="success rate per knot with its 95%% interval (.png/.svg)")
     trials.add_argument("--videos", metavar="DIR", help="save every trial's camera view in DIR")
     trials.add_argument("--max-wall", type=seconds, metavar="SECONDS", help="stop (and fail) a trial after this long")
+    add_start_option(trials)
     add_runner_options(trials)
 
 
@@ -242,12 +258,13 @@ def run_simulate(args: argparse.Namespace) -> int:
     state = layable(args.state)
     goal = convert_goal(args)
     ops = parse_ops(args.ops) if args.ops else ("UO_IV",)
+    start = tie_start(args)
     if args.mode != "ravel" and (args.fix_left or args.fix_right):
         raise UsageError(
             f"--fix-left and --fix-right are ravel options: a {args.mode} moves the right end; E_l is clamped"
         )
     simulator()
-    from knotasp.runners.demos import simulate
+    from knotasp.runners.demos import StartVariation, simulate
     from knotasp.runners.params import with_settings
 
     def show(message: str) -> None:  # progress on stderr, one line per event (stdout holds the report)
@@ -256,7 +273,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     report = simulate(
         args.mode, state, args.fix_left, args.seed, args.video, show, ops=ops, fix_right=args.fix_right,
         max_wall=args.max_wall, faults=args.faults, fault_rate=args.fault_rate, goal=goal,
-        runner_params=with_settings(tuple(args.set)),
+        runner_params=with_settings(tuple(args.set)), variation=StartVariation(anyhow=start == "anyhow"),
     )  # fmt: skip
     if args.json:
         print(json.dumps(report, indent=1))
@@ -290,6 +307,7 @@ def _progress_bar(done: int, total: int, successes: int) -> None:
 
 def run_trials(args: argparse.Namespace) -> int:
     convert_goal(args)
+    start = tie_start(args)
     output(args.json, (".json",), "trial reports")
     output(args.csv, (".csv",), "trial tables")
     output(args.plot, (".png", ".svg"), "plots")
@@ -311,7 +329,7 @@ def run_trials(args: argparse.Namespace) -> int:
 
     seeds = range(args.first_seed, args.first_seed + args.trials)
     specs = [TrialSpec(args.mode, k, s, video_dir=args.videos, max_wall=args.max_wall, faults=args.faults,
-                       fault_rate=args.fault_rate, goal=args.goal, settings=tuple(args.set))
+                       fault_rate=args.fault_rate, goal=args.goal, settings=tuple(args.set), start=start)
              for k in knots for s in seeds]  # fmt: skip
     log = TrialLog(args.json, args.csv)
     status = 0

@@ -48,6 +48,7 @@ class StartVariation:
     shift: float = 0.0  # m, largest move of the drawing along each table axis
     margin: float = 0.015  # m the drawing keeps from the edges of the camera's view (the rope: 3 mm)
     gap: float = GAP  # m the bent strands keep between them away from crossings
+    anyhow: bool = False  # a tie's straight rope laid as a curve of the seed's (anyhow_rope), not the arc
 
 
 def placed(drawing: Drawing, seed: int, start: StartVariation, params: WorldParams) -> Drawing:
@@ -102,6 +103,47 @@ def straight_rope(params: WorldParams) -> Drawing:
     t = np.radians(154.0) - np.linspace(0.0, params.length / radius, 400)
     points = centre + radius * np.column_stack([np.cos(t), np.sin(t)])
     return Drawing(STRAIGHT, points, (), params.radius, clearance=radius)
+
+
+@dataclass(frozen=True)
+class AnyhowCurve:
+    """How a straight rope laid anyhow is drawn: its curvature is a constant plus two smooth
+    waves along it, each amplitude drawn uniformly up to its bound; E_l anywhere near the view's
+    middle, pointing any way. Drawn again until the curve lies in the view and keeps clear of itself."""
+
+    curvature: tuple[float, float, float] = (7.0, 5.0, 5.0)  # 1/m: bounds of the constant, then of each wave
+    tightest: float = 0.09  # m: the smallest radius of a bend (a user does not lay a rope in a curl)
+    gap: float = 0.04  # m the curve keeps from itself, away from a point's own stretch
+    stretch: float = 0.1  # m of rope either side of a point that is its own stretch
+    clamp_within: float = 0.2  # m from the view's middle, along each axis, at which E_l lies
+    margin: float = 0.03  # m the curve keeps from the edges of the camera's view
+    draws: int = 500  # curves drawn at most before giving up
+
+
+ANYHOW = AnyhowCurve()
+
+
+def anyhow_rope(seed: int, params: WorldParams, curve: AnyhowCurve = ANYHOW) -> Drawing:
+    """E_l-E_r laid as the smooth crossing-free curve of ``seed``, bending either way or both
+    (issue 15: a rope laid anyhow; which way it bends decides where a kink's loop can be closed)."""
+    rng = np.random.default_rng(30_000 + seed)
+    half = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2) - curve.margin
+    s = np.linspace(0.0, params.length, 321)
+    step = s[1] - s[0]
+    own = np.abs(s[:, None] - s[None, :]) <= curve.stretch
+    for _ in range(curve.draws):
+        start, heading = rng.uniform(-1, 1, 2) * curve.clamp_within, rng.uniform(-np.pi, np.pi)
+        amplitude, phase = rng.uniform(-1, 1, 3) * np.array(curve.curvature), rng.uniform(0, 2 * np.pi, 3)
+        bend = amplitude[0] + sum(amplitude[k] * np.cos(np.pi * k * s / params.length + phase[k]) for k in (1, 2))
+        angle = heading + np.concatenate([[0.0], np.cumsum(bend[:-1] * step)])
+        points = start + np.concatenate([[[0.0, 0.0]], np.cumsum(step * np.column_stack(
+            [np.cos(angle), np.sin(angle)])[:-1], axis=0)])  # fmt: skip
+        if np.abs(points).max() > half or np.abs(bend).max() > 1.0 / curve.tightest:
+            continue
+        apart = np.linalg.norm(points[:, None] - points[None, :], axis=2)
+        if apart[~own].min() >= curve.gap:
+            return Drawing(STRAIGHT, points, (), params.radius, clearance=curve.gap)
+    raise ValueError(f"no rope laid anyhow fits the camera's view for seed {seed}")
 
 
 def caption_frames(frames: list[Frame], size: int = 400, crop: int = 800) -> list[np.ndarray]:
@@ -201,7 +243,10 @@ def simulate(
     start, goal, setting, identity = setup(mode, state, fixed, ops, goal)
     plan = first_plan(Problem(start, goal, setting, identity=identity))  # NoPlan: before any world
     world = ArmWorld(params, Faults(faults, fault_rate, seed))
-    drawing = straight_rope(params) if mode == "tie" else draw_curve(start, length=params.length, radius=params.radius)
+    if mode != "tie":
+        drawing = draw_curve(start, length=params.length, radius=params.radius)
+    else:
+        drawing = anyhow_rope(seed, params) if variation.anyhow else straight_rope(params)
     world.lay(placed(drawing, seed, variation, params), settle=1.0)
     # Re-planning starts from a perceived state, whose labels are only the order of appearance.
     dividing = dividing_points(goal, params) if mode != "ravel" else None

@@ -85,6 +85,8 @@ class RunnerParams:
     kink_tuck_near: float = 0.04  # m off it at which that tip ends
     kink_tuck_carry: float = 0.15  # m the strand is carried over it: the end comes out about 10 cm long
     kink_reach: float = 0.25  # m of rope at least between the fixed end and a down-end kink's strand
+    kink_side: float = 0.02  # m at least that the tip lies off a kink's strand's line on the side it comes from
+    kink_loop: float = 0.4  # m of rope at least between a kink's strand and the tip (its loop and the end out)
     flank: float = 0.02  # m kept clear of the passages that flank a dividing point
     own_piece: float = 0.03  # m before its last crossing from which rope counts as the end's own piece
     around_place: float = 0.03  # m either side of a crossing place not counted as rope the carry meets

@@ -47,6 +47,7 @@ class TrialSpec:
     fault_rate: float = 1.0  # expected faults of each kind per plan step
     goal: str | None = None  # what a convert makes of ``knot``
     settings: tuple[Setting, ...] = ()  # runner parameters set for this trial (RunnerParams fields)
+    start: str = "arc"  # a tie's straight rope: the open arc, or "anyhow" (runners.demos.anyhow_rope)
 
     @property
     def name(self) -> str:
@@ -110,6 +111,7 @@ def _identity(spec: TrialSpec) -> dict:
         "table_friction": params.table_friction,
         "length": params.length,
         "settings": dict(spec.settings),
+        "start": spec.start,
     }
 
 
@@ -130,7 +132,7 @@ def run_trial(spec: TrialSpec) -> dict:
             params=trial_params(spec.seed),
             video=spec.video,
             max_wall=spec.max_wall,
-            variation=TRIAL_START,
+            variation=replace(TRIAL_START, anyhow=spec.start == "anyhow"),
             faults=spec.faults,
             fault_rate=spec.fault_rate,
             goal=resolve_state(spec.goal) if spec.goal is not None else None,

@@ -10,7 +10,17 @@ pytest.importorskip("cv2")
 from dataclasses import replace  # noqa: E402
 
 import numpy as np  # noqa: E402
-from knotasp.runners.demos import STRAIGHT, dividing_points, noisy, setup, simulate, straight_rope  # noqa: E402
+from knotasp.runners.demos import (  # noqa: E402
+    ANYHOW,
+    STRAIGHT,
+    StartVariation,
+    anyhow_rope,
+    dividing_points,
+    noisy,
+    setup,
+    simulate,
+    straight_rope,
+)
 from knotasp.runners.execute import Runner, first_plan, in_goal_labels  # noqa: E402
 from knotasp.runners.hand import Manipulator  # noqa: E402
 from knotasp.runners.observe import observe  # noqa: E402
@@ -124,6 +134,42 @@ def test_a_rope_without_crossings_is_walked_from_the_clamp(reverse: bool) -> Non
     assert seen.state == STRAIGHT
     assert np.linalg.norm(seen.line[0] - clamp) < 0.01 and np.linalg.norm(seen.line[-1] - free) < 0.01
     world.close()
+
+
+def test_a_rope_laid_anyhow_differs_by_seed_fits_the_view_and_bends_either_way() -> None:
+    """Issue 15's start: each seed lays its own smooth crossing-free curve, inside the view and
+    clear of itself; over twenty seeds some bend clockwise and some anticlockwise in all."""
+    params = WorldParams()
+    half = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2) - ANYHOW.margin
+    turns = []
+    for seed in range(20):
+        points = anyhow_rope(seed, params).points
+        assert np.abs(points).max() <= half
+        apart = np.linalg.norm(points[:, None] - points[None, :], axis=2)
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+        assert apart[np.abs(arc[:, None] - arc[None, :]) > ANYHOW.stretch].min() >= ANYHOW.gap
+        heading = np.unwrap(np.arctan2(*np.diff(points, axis=0).T[::-1]))
+        turns.append(heading[-1] - heading[0])
+    assert len({round(t, 3) for t in turns}) == 20
+    assert min(turns) < -np.pi / 2 and max(turns) > np.pi / 2
+
+
+def test_a_kink_is_refused_where_the_rope_bends_the_other_way() -> None:
+    """The overhand's first crossing is a kink that the end must close from outside the open arc
+    (its loop would bend anticlockwise, the arc bends clockwise): the tie stops at once and says
+    why, rather than making the wrong kink and undoing it until its re-plans run out."""
+    report = simulate("tie", resolve_state("overhand"), seed=0)
+    assert not report["success"] and report["true_final"] == STRAIGHT.ascii(), report
+    assert "nowhere bends the way kink 1 needs" in report["message"], report
+
+
+def test_ties_the_overhand_from_a_rope_laid_bending_its_way() -> None:
+    """``knotasp simulate tie overhand --start anyhow --seed 1``: on a rope laid bending the way its
+    first kink's loop must, the overhand ties (CO_IV steps only); the true final state is the goal."""
+    goal = resolve_state("overhand")
+    report = simulate("tie", goal, seed=1, variation=StartVariation(anyhow=True))
+    assert {s["op"] for s in report["steps"]} == {"CO_IV"}, report
+    assert report["success"] and report["true_final"] == goal.relabelled().ascii(), report
 
 
 @pytest.mark.parametrize("seen", ["1u+ 1l+", "1l- 2l+ 3l- 1u- 2u+ 3u-", "1l- 2l+ 2u+ 1u-"])

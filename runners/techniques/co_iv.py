@@ -46,8 +46,9 @@ class CrossEnd(Technique):
         start = obs.point(at)
         inside = any(min(s_l, s_u) < a < max(s_l, s_u) for a in obs.passage_arcs)
         if abs(tip - s_u) > abs(tip - s_l):
-            return self.tuck_under(obs, tip, s_u if inside else self.kink_strand(s_u, obs, outward), across,
-                                   outward, done, kink=not inside)  # fmt: skip
+            strand = self.tuck_place(obs, state, (c, "u"), s_u, across, outward, at) if inside else (
+                self.kink_place(obs, c, self.kink_strand(s_u, obs, outward), 1.0, across, outward))  # fmt: skip
+            return self.tuck_under(obs, tip, strand, across, outward, done, kink=not inside)
         if inside:
             # Over a strand inside the knot: where the end's line from its last crossing meets the
             # stretch of D_i^l, across it and on, laid down gliding so the trailed piece lies taut.
@@ -61,7 +62,9 @@ class CrossEnd(Technique):
         # strand a little before D_i^l and on by the rope the goal has beyond D_i^u, as far as the
         # camera's view allows; the rope it trails closes the loop.
         before = max([0.0, *(a for a in obs.passage_arcs if a < s_l)])
-        x, m = obs.point(s_l - p.kink_back * (s_l - before)), across(s_l)
+        x_at = s_l - p.kink_back * (s_l - before)
+        placed = self.kink_place(obs, c, x_at, -1.0, across, outward)
+        x, m = (obs.point(x_at), across(s_l)) if placed == x_at else (obs.point(placed), across(placed))
         beyond = min(abs(tip - s_u), self.room(x, m) - p.view_margin) + p.increment * done
         path = [x - p.approach * m - start, x + p.approach * m - start, x + beyond * m - start]
         return Move(at, path, lift=p.cross_lift, heading=outward * m)
@@ -88,6 +91,32 @@ class CrossEnd(Technique):
         held = float(window[np.argmin([np.linalg.norm(obs.point(a) - obs.point(tip)) for a in window])])
         return Move(held, [(carry + p.tuck_more * (done // 2)) * across(held)], lift=p.cross_lift)
 
+    def kink_place(self, obs: Observation, c: int, wanted: float, side: float, across: Across,
+                   outward: float) -> float:  # fmt: skip
+        """Where kink ``c`` takes its strand: ``wanted`` if the end's tip lies at least ``kink_side``
+        on the ``side`` of that strand's line that its crossing is made from (+1: where ``across``
+        points, the side a tucked tip is laid on; -1: the side a led end comes from), else the
+        nearest such place with ``kink_loop`` of rope on to the tip. The rope the end trails closes
+        the loop, and a dragged end lays its rope where it is pulled taut: the loop can only be
+        closed where the rope already bends round towards that side (docs/runner.md, Tying)."""
+        p = self.params
+        tip_arc = obs.length if outward > 0 else 0.0
+        tip = obs.point(tip_arc)
+
+        def fits(s: float) -> bool:
+            return side * float((tip - obs.point(s)) @ across(s)) >= p.kink_side
+
+        if fits(wanted):
+            return wanted
+        far = tip_arc - outward * p.kink_loop
+        arcs = np.arange(min(wanted, far), max(wanted, far), p.place_step)
+        # The fixed end's side of ``wanted`` is not searched: the strand needs its reach from there.
+        places = [float(s) for s in arcs if (s - wanted) * outward >= 0 and fits(s)]
+        if not places:
+            raise StepFailed(f"the rope nowhere bends the way kink {c} needs: its end cannot come at the strand from "
+                             "the side the crossing's sign needs (lay the rope bending the other way)")  # fmt: skip
+        return min(places, key=lambda s: abs(s - wanted))
+
     def kink_strand(self, s_u: float, obs: Observation, outward: float) -> float:
         """Where a down-end kink's upper strand is taken: at D_i^u, or further from the fixed end
         if the rope back to it is shorter than ``kink_reach`` (the strand could not be carried over
@@ -98,6 +127,31 @@ class CrossEnd(Technique):
             return max(s_u, before + p.kink_reach)
         after = min([obs.length, *(a for a in obs.passage_arcs if a > s_u)])
         return min(s_u, after - p.kink_reach)
+
+    def tuck_place(self, obs: Observation, state: State, point: tuple[int, str], wanted: float, across: Across,
+                   outward: float, at: float) -> float:  # fmt: skip
+        """Where a down-end crossing inside the knot takes its strand: the place on the stretch of
+        ``point`` nearest the drawing's (``wanted``) from which the tip's straight way there, and the
+        rope it trails taut from the end's last crossing, meet no other rope (a dragged end lays its
+        rope where it is pulled taut, not along the hand's way); ``wanted`` if there is none (the
+        tip is then led round the rope)."""
+        p, rope = self.params, obs.rope
+        last = obs.symbol_arc(len(state) - 1 if outward > 0 else 0)
+        start, origin = obs.point(at), obs.point(last + outward * p.around_place)  # the trailed rope's start
+        own = (obs.arc - last) * outward > -p.own_piece
+
+        def clear(s: float) -> bool:
+            a, m = obs.point(s), across(s)
+            far, near = a + p.tuck_far * m, a + p.tuck_near * m
+            other = own | (np.abs(obs.arc - s) < p.around_place)
+            legs = ((start, far, own), (far, near, other), (origin, near, own))
+            return not any(rope.segment_hits(x, y, skip) for x, y, skip in legs)
+
+        if clear(wanted):
+            return wanted
+        lo, hi = self.stretch(point, state, obs)
+        places = [float(s) for s in np.arange(lo, hi, p.place_step) if clear(s)]
+        return min(places, key=lambda s: abs(s - wanted)) if places else wanted
 
     def dividing_arc(self, point: tuple[int, str], state: State, obs: Observation) -> float:
         """Arc on the observed rope of the goal's dividing point ``point``: between the nearest
