@@ -108,6 +108,11 @@ class CrossEnd(Technique):
 
         if fits(wanted):
             return wanted
+        if (tip_arc - wanted) * outward < p.kink_loop:  # the knot so far has used the rest of the rope
+            last = max(obs.passage_arcs, key=lambda a: a * outward, default=obs.length - tip_arc)
+            end = abs(tip_arc - last)
+            raise StepFailed(f"the end is too short for kink {c}: {end * 100:.0f} cm of rope past the knot's last "
+                             f"crossing, and the kink's loop needs {p.kink_loop * 100:.0f} cm")  # fmt: skip
         far = tip_arc - outward * p.kink_loop
         arcs = np.arange(min(wanted, far), max(wanted, far), p.place_step)
         # The fixed end's side of ``wanted`` is not searched: the strand needs its reach from there.
