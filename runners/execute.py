@@ -191,6 +191,7 @@ class Runner:
         technique = technique_for(step.op, self.context)
         predicted = expected.relabelled() if expected is not None else None
         carried, pulled, unclear, stuck = 0.0, 0.0, 0, 0
+        doubted = False  # a reading of no change after the last move has been doubted once
         clear = obs
         put: tuple[np.ndarray, np.ndarray] | None = None  # where and which way a whole move left the end
         left: list[float] = []  # what the technique has left to do (Technique.remaining), per clear view
@@ -211,6 +212,7 @@ class Runner:
                     # What the model predicts is a state the view may well show: one more for the eye.
                     self.expect(*(x for x in (record.before, expected, self.foresight.prediction) if x is not None))
                 record.retries += self.hand.carry(move, clear, obs)
+                doubted = False
                 if move.whole:  # remember where the end went (unless it slipped out), to draw it on from there
                     put = None if self.hand.slipped else move.put_down(clear)
                 record.increments += 1
@@ -221,10 +223,14 @@ class Runner:
             if self.foresight is not None:
                 self.foresight.check(obs.state)
             # An inferred reading (the one candidate state that explains the view) decides a
-            # change only if it is the plan's prediction, never the goal; one that finds the rope
-            # as it was is a view of no change like any other.
+            # change only if it is the plan's prediction, never the goal. One that finds the rope
+            # as it was is a view of no change, but after a crossing move only once the end has
+            # been drawn clear: the end lies where the new crossing is to be, and the reading may
+            # have walked through it.
             inferred = obs.touching and obs.state != record.before
-            if obs.state is None or (inferred and (obs.state != predicted or self.reached(obs.state))):
+            doubt = obs.touching and not inferred and step.op.startswith("CO") and not doubted
+            doubted |= doubt
+            if obs.state is None or doubt or (inferred and (obs.state != predicted or self.reached(obs.state))):
                 # Mid-change the eye may stay unsure; the rope slides along itself, so the last
                 # clear view still says where to hold it.
                 unclear += 1

@@ -26,6 +26,7 @@ from knotasp.runners.hand import Manipulator  # noqa: E402
 from knotasp.runners.observe import observe  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
+from knotasp.runners.trials import TRIAL_START, trial_params  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
 from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
 
@@ -249,6 +250,17 @@ def test_ties_the_right_overhand_from_a_kink_tucked_deep() -> None:
     first, second = report["steps"][:2]
     assert (first["op"], first["to"], second["op"], second["to"]) == (
         "CO_IV", "1u+ 1l+", "CO_IV", "1u+ 2l+ 1l+ 2u+"), report  # fmt: skip
+    assert report["success"] and report["true_final"] == goal.relabelled().ascii(), report
+
+
+def test_a_reading_of_no_change_after_a_crossing_move_is_doubted_once() -> None:
+    """Trial rope 10 of ``knotasp trials tie overhand-right``: CO_IV(2) leads the end round to the
+    loop and its tip comes to lie against a strand. The one candidate that explained that view was
+    the state before the move, while the move had made crossing 2; taken as no change, the next
+    move found no place to cross. Drawn clear first, the end is seen across the loop as planned."""
+    goal = resolve_state("overhand-right")
+    report = simulate("tie", goal, seed=10, params=trial_params(10), variation=TRIAL_START)
+    assert [s["to"] for s in report["steps"][:2]] == ["1u+ 1l+", "1u+ 2l+ 1l+ 2u+"], report
     assert report["success"] and report["true_final"] == goal.relabelled().ascii(), report
 
 
