@@ -109,6 +109,7 @@ def add_start_option(parser: argparse.ArgumentParser) -> None:
 
 
 def tie_start(args: argparse.Namespace) -> str:
+    """The ``--start`` asked for, refused for a demo that lays its knot rather than a straight rope."""
     if args.start != "arc" and args.mode != "tie":
         raise UsageError(f"--start is a tie option: a {args.mode} lays its knot")
     return args.start

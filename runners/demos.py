@@ -58,7 +58,7 @@ def placed(drawing: Drawing, seed: int, start: StartVariation, params: WorldPara
     the rope lies ``start.margin`` inside the view (``drawing`` itself if it never does)."""
     rng = np.random.default_rng(20_000 + seed)
     angle, move = rng.uniform(-1, 1) * start.turn, rng.uniform(-1, 1, 2) * start.shift
-    half = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2) - start.margin
+    half = params.half_view - start.margin
     for scale in 0.5 ** np.arange(6):
         bent = noisy(drawing, seed, scale * start.bend, start.gap)
         centre = bent.points.mean(axis=0)
@@ -127,7 +127,7 @@ def anyhow_rope(seed: int, params: WorldParams, curve: AnyhowCurve = ANYHOW) -> 
     """E_l-E_r laid as the smooth crossing-free curve of ``seed``, bending either way or both
     (issue 15: a rope laid anyhow; which way it bends decides where a kink's loop can be closed)."""
     rng = np.random.default_rng(30_000 + seed)
-    half = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2) - curve.margin
+    half = params.half_view - curve.margin
     s = np.linspace(0.0, params.length, 321)
     step = s[1] - s[0]
     own = np.abs(s[:, None] - s[None, :]) <= curve.stretch

@@ -50,6 +50,11 @@ class WorldParams:
     depth_noise: float = 0.0  # m, standard deviation of the Gaussian noise added to each depth pixel
     noise_seed: int = 0  # seeds the camera noise (a world's images are then reproducible)
 
+    @property
+    def half_view(self) -> float:
+        """Half the side (m) of the square of table the camera sees, from its centre."""
+        return self.camera_height * float(np.tan(np.radians(self.camera_fovy) / 2))
+
 
 def sized_for(crossings: int, base: WorldParams | None = None) -> WorldParams:
     """World parameters with enough rope for ``crossings`` crossings.

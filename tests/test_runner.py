@@ -141,7 +141,7 @@ def test_a_rope_laid_anyhow_differs_by_seed_fits_the_view_and_bends_either_way()
     """Issue 15's start: each seed lays its own smooth crossing-free curve, inside the view and
     clear of itself; over twenty seeds some bend clockwise and some anticlockwise in all."""
     params = WorldParams()
-    half = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2) - ANYHOW.margin
+    half = params.half_view - ANYHOW.margin
     turns = []
     for seed in range(20):
         points = anyhow_rope(seed, params).points

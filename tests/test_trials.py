@@ -63,7 +63,7 @@ def test_a_trial_start_is_bent_turned_and_moved_but_keeps_its_state() -> None:
         drawing = draw_curve(state, length=params.length, radius=params.radius)
         start = placed(drawing, seed, TRIAL_START, params).points
         assert curve_matches(start, state, exact=True) is not None
-        view = params.camera_height * np.tan(np.radians(params.camera_fovy) / 2)
+        view = params.half_view
         assert np.abs(start).max() <= view - TRIAL_START.margin
         starts.append(start[0] - drawing.points[0])
     assert np.linalg.norm(starts[0] - starts[1]) > 0.01  # each seed lays its own start

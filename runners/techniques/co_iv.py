@@ -64,7 +64,7 @@ class CrossEnd(Technique):
         before = max([0.0, *(a for a in obs.passage_arcs if a < s_l)])
         x_at = s_l - p.kink_back * (s_l - before)
         placed = self.kink_place(obs, c, x_at, -1.0, across, outward)
-        x, m = (obs.point(x_at), across(s_l)) if placed == x_at else (obs.point(placed), across(placed))
+        x, m = obs.point(placed), across(s_l if placed == x_at else placed)  # the drawing's way where it fits
         beyond = min(abs(tip - s_u), self.room(x, m) - p.view_margin) + p.increment * done
         path = [x - p.approach * m - start, x + p.approach * m - start, x + beyond * m - start]
         return Move(at, path, lift=p.cross_lift, heading=outward * m)
@@ -109,8 +109,8 @@ class CrossEnd(Technique):
         if fits(wanted):
             return wanted
         if (tip_arc - wanted) * outward < p.kink_loop:  # the knot so far has used the rest of the rope
-            last = max(obs.passage_arcs, key=lambda a: a * outward, default=obs.length - tip_arc)
-            end = abs(tip_arc - last)
+            fixed_end = obs.length - tip_arc
+            end = abs(tip_arc - max(obs.passage_arcs, key=lambda a: a * outward, default=fixed_end))
             raise StepFailed(f"the end is too short for kink {c}: {end * 100:.0f} cm of rope past the knot's last "
                              f"crossing, and the kink's loop needs {p.kink_loop * 100:.0f} cm")  # fmt: skip
         far = tip_arc - outward * p.kink_loop
