@@ -23,6 +23,7 @@ from knotasp.runners.faults import Faults, FaultStop
 from knotasp.runners.interrupt import Stopped, stoppable
 from knotasp.runners.params import PARAMS, RunnerParams
 from knotasp.runners.rig import ArmWorld
+from knotasp.runners.techniques.co_iv import kink_turns_left
 from knotasp.sim.truth import true_state
 from knotasp.sim.world import WorldParams
 
@@ -92,16 +93,20 @@ def noisy(drawing: Drawing, seed: int, amplitude: float = NOISE, gap: float = GA
     return drawing
 
 
-def straight_rope(params: WorldParams) -> Drawing:
+def straight_rope(params: WorldParams, anticlockwise: bool = False) -> Drawing:
     """E_l-E_r laid as an open arc that fits the camera's view (a straight 0.8 m rope does not).
 
     E_l is up and to the left, the rope runs clockwise and E_r is at the bottom; the arc is
     open towards the lower left and a little off the view's centre, so that the loop of a
-    knot made near E_l, and the end led out of it, stay in view."""
+    knot made near E_l, and the end led out of it, stay in view.  ``anticlockwise``: the arc's
+    mirror image across the view's vertical midline (E_l up and to the right), for a goal whose
+    first kink's loop must bend that way (``co_iv.kink_turns_left``)."""
     radius = 0.18  # m: the arc's radius, the rope spans 255 degrees of it at 0.8 m
     centre = np.array([0.1, -0.1])
     t = np.radians(154.0) - np.linspace(0.0, params.length / radius, 400)
     points = centre + radius * np.column_stack([np.cos(t), np.sin(t)])
+    if anticlockwise:  # the camera looks down on the view's centre: x = 0 is its vertical midline
+        points = points * np.array([-1.0, 1.0])
     return Drawing(STRAIGHT, points, (), params.radius, clearance=radius)
 
 
@@ -246,7 +251,8 @@ def simulate(
     if mode != "tie":
         drawing = draw_curve(start, length=params.length, radius=params.radius)
     else:
-        drawing = anyhow_rope(seed, params) if variation.anyhow else straight_rope(params)
+        left = bool(plan.steps) and kink_turns_left(plan.steps[0], plan.states[1])
+        drawing = anyhow_rope(seed, params) if variation.anyhow else straight_rope(params, anticlockwise=left)
     world.lay(placed(drawing, seed, variation, params), settle=1.0)
     # Re-planning starts from a perceived state, whose labels are only the order of appearance.
     dividing = dividing_points(goal, params) if mode != "ravel" else None

@@ -26,6 +26,7 @@ from knotasp.runners.hand import Manipulator  # noqa: E402
 from knotasp.runners.observe import observe  # noqa: E402
 from knotasp.runners.params import PARAMS  # noqa: E402
 from knotasp.runners.rig import ArmWorld  # noqa: E402
+from knotasp.runners.techniques.co_iv import kink_turns_left  # noqa: E402
 from knotasp.runners.trials import TRIAL_START, trial_params  # noqa: E402
 from knotasp.sim.truth import true_state  # noqa: E402
 from knotasp.sim.world import RopeWorld, WorldParams  # noqa: E402
@@ -156,12 +157,27 @@ def test_a_rope_laid_anyhow_differs_by_seed_fits_the_view_and_bends_either_way()
 
 
 def test_a_kink_is_refused_where_the_rope_bends_the_other_way() -> None:
-    """The overhand's first crossing is a kink that the end must close from outside the open arc
-    (its loop would bend anticlockwise, the arc bends clockwise): the tie stops at once and says
-    why, rather than making the wrong kink and undoing it until its re-plans run out."""
-    report = simulate("tie", resolve_state("overhand"), seed=0)
+    """``knotasp simulate tie overhand --start anyhow --seed 3``: the overhand's first crossing is
+    a kink whose loop must bend anticlockwise, and this rope bends clockwise all along: the tie
+    stops at once and says why, rather than making the wrong kink and undoing it until its
+    re-plans run out."""
+    report = simulate("tie", resolve_state("overhand"), seed=3, variation=StartVariation(anyhow=True))
     assert not report["success"] and report["true_final"] == STRAIGHT.ascii(), report
     assert "nowhere bends the way kink 1 needs" in report["message"], report
+
+
+@pytest.mark.parametrize(("knot", "left"), [("overhand", True), ("granny", True), ("overhand-right", False),
+                                            ("fig7", False), ("figure-eight", False)])  # fmt: skip
+def test_the_arc_is_laid_bending_the_way_the_first_kink_needs(knot: str, left: bool) -> None:
+    """A tie's open arc bends the way its first kink's loop must: anticlockwise for a kink tucked
+    with a negative sign (the overhand's ``1u- 1l-``) or led over with a positive one, clockwise
+    for the others (the right overhand's ``1u+ 1l+``, Fig. 7's ``1l- 1u-``)."""
+    start, goal, setting, identity = setup("tie", resolve_state(knot), (), ("UO_IV",))
+    plan = first_plan(Problem(start, goal, setting, identity=identity))
+    assert kink_turns_left(plan.steps[0], plan.states[1]) == left
+    points = straight_rope(WorldParams(), anticlockwise=left).points
+    heading = np.unwrap(np.arctan2(*np.diff(points, axis=0).T[::-1]))
+    assert (heading[-1] > heading[0]) == left
 
 
 def test_ties_the_overhand_from_a_rope_laid_bending_its_way() -> None:

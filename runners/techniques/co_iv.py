@@ -18,6 +18,19 @@ Across = Callable[[float], np.ndarray]  # arc length -> the unit direction the e
 Legs = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]  # place -> short of it, past it, rope not met
 
 
+def kink_turns_left(step: Step, after: State) -> bool:
+    """Whether a rope must bend anticlockwise, walked from E_l, for the kink that ``step`` makes
+    with E_r (``after``: the state it leads to) to be closed.  The loop lies on the side its
+    crossing is made from (``CrossEnd.kink_place``): a tucked tip (the end's passage lower) lies
+    where m = -sign * perp(t) points, a led end comes from the other side, and perp(t) is t's left."""
+    if step.op != "CO_IV" or step.end != "right":
+        return False
+    (c,) = step.crossings
+    end = [q for q in after.passages if q.label == c][-1]  # the end's passage: the later one
+    tucked = 1.0 if end.part == "l" else -1.0
+    return tucked * -end.sign > 0
+
+
 class CrossEnd(Technique):
     """The end's piece crosses the other strand (tangent t in arc order) along
     m = -sign * outward * perp(t): cross(upper, lower) of the arc-order tangents is the sign.
