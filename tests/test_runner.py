@@ -280,6 +280,16 @@ def test_a_reading_of_no_change_after_a_crossing_move_is_doubted_once() -> None:
     assert report["success"] and report["true_final"] == goal.relabelled().ascii(), report
 
 
+def test_ties_the_overhand_on_the_arc_laid_anticlockwise() -> None:
+    """Trial rope 2 of ``knotasp trials tie overhand``: the arc is laid mirrored, bending the way
+    the kink ``1u- 1l-`` needs, and the overhand ties in its three CO_IV steps (on the clockwise
+    arc it was refused at once)."""
+    goal = resolve_state("overhand")
+    report = simulate("tie", goal, seed=2, params=trial_params(2), variation=TRIAL_START)
+    assert [s["op"] for s in report["steps"]] == ["CO_IV"] * 3, report
+    assert report["success"] and report["true_final"] == goal.relabelled().ascii(), report
+
+
 SHORT = replace(WorldParams(), length=0.5, vertices=51)  # 1 cm edges as the default rope, fewer of them
 
 
