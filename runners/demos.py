@@ -250,9 +250,12 @@ def simulate(
     world = ArmWorld(params, Faults(faults, fault_rate, seed))
     if mode != "tie":
         drawing = draw_curve(start, length=params.length, radius=params.radius)
-    else:
-        left = bool(plan.steps) and kink_turns_left(plan.steps[0], plan.states[1])
-        drawing = anyhow_rope(seed, params) if variation.anyhow else straight_rope(params, anticlockwise=left)
+    elif variation.anyhow:
+        drawing = anyhow_rope(seed, params)
+    else:  # the arc bends the way the plan's first kink needs
+        drawing = straight_rope(
+            params, anticlockwise=bool(plan.steps) and kink_turns_left(plan.steps[0], plan.states[1])
+        )
     world.lay(placed(drawing, seed, variation, params), settle=1.0)
     # Re-planning starts from a perceived state, whose labels are only the order of appearance.
     dividing = dividing_points(goal, params) if mode != "ravel" else None

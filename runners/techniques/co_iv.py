@@ -18,17 +18,21 @@ Across = Callable[[float], np.ndarray]  # arc length -> the unit direction the e
 Legs = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]  # place -> short of it, past it, rope not met
 
 
+# The side of a kink's strand, in units of the crossing direction m, on which the end's tip must
+# lie for the kink to be closed (``CrossEnd.kink_place``): a tucked tip lies where m points, a led
+# end comes from the other side.
+TUCKED, LED = 1.0, -1.0
+
+
 def kink_turns_left(step: Step, after: State) -> bool:
     """Whether a rope must bend anticlockwise, walked from E_l, for the kink that ``step`` makes
-    with E_r (``after``: the state it leads to) to be closed.  The loop lies on the side its
-    crossing is made from (``CrossEnd.kink_place``): a tucked tip (the end's passage lower) lies
-    where m = -sign * perp(t) points, a led end comes from the other side, and perp(t) is t's left."""
+    with E_r (``after``: the state it leads to) to be closed: the tip lies on the ``TUCKED`` or
+    ``LED`` side of m = -sign * perp(t), and perp(t) is t's left."""
     if step.op != "CO_IV" or step.end != "right":
         return False
     (c,) = step.crossings
     end = [q for q in after.passages if q.label == c][-1]  # the end's passage: the later one
-    tucked = 1.0 if end.part == "l" else -1.0
-    return tucked * -end.sign > 0
+    return (TUCKED if end.part == "l" else LED) * -end.sign > 0
 
 
 class CrossEnd(Technique):
@@ -60,7 +64,7 @@ class CrossEnd(Technique):
         inside = any(min(s_l, s_u) < a < max(s_l, s_u) for a in obs.passage_arcs)
         if abs(tip - s_u) > abs(tip - s_l):
             strand = self.tuck_place(obs, state, (c, "u"), s_u, across, outward, at) if inside else (
-                self.kink_place(obs, c, self.kink_strand(s_u, obs, outward), 1.0, across, outward))  # fmt: skip
+                self.kink_place(obs, c, self.kink_strand(s_u, obs, outward), TUCKED, across, outward))  # fmt: skip
             return self.tuck_under(obs, tip, strand, across, outward, done, kink=not inside)
         if inside:
             # Over a strand inside the knot: where the end's line from its last crossing meets the
@@ -76,7 +80,7 @@ class CrossEnd(Technique):
         # camera's view allows; the rope it trails closes the loop.
         before = max([0.0, *(a for a in obs.passage_arcs if a < s_l)])
         x_at = s_l - p.kink_back * (s_l - before)
-        placed = self.kink_place(obs, c, x_at, -1.0, across, outward)
+        placed = self.kink_place(obs, c, x_at, LED, across, outward)
         x, m = obs.point(placed), across(s_l if placed == x_at else placed)  # the drawing's way where it fits
         beyond = min(abs(tip - s_u), self.room(x, m) - p.view_margin) + p.increment * done
         path = [x - p.approach * m - start, x + p.approach * m - start, x + beyond * m - start]
@@ -107,9 +111,8 @@ class CrossEnd(Technique):
     def kink_place(self, obs: Observation, c: int, wanted: float, side: float, across: Across,
                    outward: float) -> float:  # fmt: skip
         """Where kink ``c`` takes its strand: ``wanted`` if the end's tip lies at least ``kink_side``
-        on the ``side`` of that strand's line that its crossing is made from (+1: where ``across``
-        points, the side a tucked tip is laid on; -1: the side a led end comes from), else the
-        nearest such place with ``kink_loop`` of rope on to the tip. The rope the end trails closes
+        on the ``side`` of that strand's line that its crossing is made from (``TUCKED`` or
+        ``LED``), else the nearest such place with ``kink_loop`` of rope on to the tip. The rope the end trails closes
         the loop, and a dragged end lays its rope where it is pulled taut: the loop can only be
         closed where the rope already bends round towards that side (docs/runner.md, Tying)."""
         p = self.params
