@@ -46,6 +46,7 @@ class RunnerParams:
     long_end: float = 0.15  # m of down-end past its crossing beyond which it is pulled ``long_pull`` at a time
     kink_open: float = 0.5  # share of a kink's pull turned from back along its rope to straight out of its loop
     long_up_end: float = 0.11  # m of up-end past its crossing beyond which it is pulled back through, as a down-end
+    short_up_end: float = 0.05  # m of up-end past its crossing below which its carry back is offered beside its swing
     pull_turn: float = 1.05  # rad at most that a down-end's pull is turned off its line to draw it clear of rope
     pull_turns: int = 3  # steps in which it is turned, each way
     pull_clear: float = 0.01  # m of table kept bare between the drawn piece and other rope, where it can be

@@ -207,6 +207,19 @@ def test_an_up_end_is_held_at_its_tip_and_swung_over_the_other_strand_clear_of_i
     assert move.lift == PARAMS.up_end_lift and move.whole
 
 
+@pytest.mark.parametrize(("end", "carried"), [(0.3, False), (0.03, True)])
+def test_only_a_short_up_end_is_offered_its_carry_back_beside_its_swing(end: float, carried: bool) -> None:
+    """A swing that meets no rope is the own move. Carried back along itself, the end pushes its
+    length of rope into its own: from ends of 10-11 cm that curled into a kink the model did not
+    foresee, so the carry is a candidate only for an end shorter than ``short_up_end``."""
+    obs = up_kink_view(end)
+    camera = Camera(np.array([0.0, 0.0, 0.6]), 54.0, 800, 800)
+    technique = UncrossEnd(Context(SWUNG, resolve_state("E_l-E_r"), camera, lambda _: None))
+    moves = technique.candidates(first_step(UP_KINK), UP_KINK, obs, Attempt(0))
+    assert moves[0].pivot is not None  # the swing first
+    assert any(m.whole and m.pivot is None for m in moves) == carried
+
+
 def test_a_swung_end_is_turned_with_the_swing_on_every_leg() -> None:
     """The hand keeps the held piece along the end as it swings (``Move.pivot``): on each leg it
     turns by the change of its bearing from the crossing; a move with a heading turns on the last

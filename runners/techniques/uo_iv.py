@@ -100,7 +100,11 @@ class UncrossEnd(Technique):
             if found is None:
                 return [carry]
             swing, strands = found
-            return [swing, carry] if strands == 0 else [carry, swing]
+            if strands:
+                return [carry, swing]
+            # Carried back, the end pushes its length of rope into its own rope: a long one curls
+            # it into a kink, which the nominal model does not foresee (docs/runner.md, UO_IV).
+            return [swing, carry] if abs(tip - s0) < p.short_up_end else [swing]
         behind = obs.symbol_arc(previous)
         other = obs.symbol_arc(passage_index(state, step.crossings[0], "l" if up_end else "u"))
         hold = s0 - outward * min(p.near, 0.5 * abs(s0 - behind))  # just behind the crossing
