@@ -170,6 +170,19 @@ def test_a_crossing_just_past_strands_side_by_side_is_not_misread(name: str) -> 
     assert read is None or read.relabelled() == truth.relabelled()
 
 
+@pytest.mark.xfail(strict=True, reason="a crossing of two is lost, and the view read as one kink")
+def test_two_crossings_are_not_read_as_one_kink() -> None:
+    """Double-overhand trial seed 1, a frame recorded on f6014d9 (session 43): right after a clear
+    view of the true ``1u- 2l- 2u- 1l-`` the runner reads the kink ``1l- 1u-``, one of its
+    expected states (a wrong reading; four more in the twelve ravels, docs/runner.md)."""
+    from knotasp.runners.observe import observe
+
+    name = "double-overhand-s1-0039.npz"
+    rgb, depth, camera, truth, previous = frame(name)
+    seen = observe(rgb, depth, camera, expected(previous), rope_length(name), previous).state
+    assert seen is None or seen.relabelled() == truth.relabelled()
+
+
 def test_the_runner_refuses_the_straight_rope_where_rope_lies_on_rope() -> None:
     """The last kink of overhand trial seed 117 (session 39): its strand crosses just past a band
     of two strands side by side, and the plain eye reads a touch, the straight rope (the trial
